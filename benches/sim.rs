@@ -96,11 +96,12 @@ fn lqr_design(c: &mut Criterion) {
 
 /// One engine step with control at every step: LQR update, mixer
 /// (actuator command), then one RK4 step of the nonlinear plant with the
-/// held wrench, as `simulate_with` does for ideal rotors. Plant and
-/// controller are trait objects, as `scenario::run` builds them.
+/// held wrench, as `simulate_with` does for ideal rotors. The plant is its
+/// own type and the controller a trait object, as `scenario::run` passes
+/// them to the engine.
 fn step_with_lqr(c: &mut Criterion) {
     let params = QuadParams::default();
-    let plant: Box<dyn Plant> = Box::new(NonlinearPlant::new(params, 89f64.to_radians()));
+    let plant = NonlinearPlant::new(params, 89f64.to_radians());
     let mut actuator = Actuator::new(&params, &ActuatorConfig::default());
     let k = design(&params, &LqrOptions::default(), DT)
         .expect("design")

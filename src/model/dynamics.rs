@@ -31,64 +31,154 @@ pub struct External {
     pub wind: Vector3<f64>,
 }
 
-/// Time derivative of the state under input `u` (thrust and body torques),
-/// rotor-speed sum `omega_r = ω1 − ω2 + ω3 − ω4` and external influences.
-///
-/// Each sine and cosine is computed once.
-#[inline]
-pub fn derivative(
-    p: &QuadParams,
-    x: &StateVec,
-    u: &Input,
-    omega_r: f64,
-    ext: &External,
-) -> StateVec {
-    let (sphi, cphi) = x[idx::PHI].sin_cos();
-    let (sth, cth) = x[idx::THETA].sin_cos();
-    let (spsi, cpsi) = x[idx::PSI].sin_cos();
-    let tth = sth / cth;
-    let (pr, qr, rr) = (x[idx::P], x[idx::Q], x[idx::R]);
-    let f_m = u[input::THRUST] / p.mass;
-    let inv_m = 1.0 / p.mass;
+/// The airframe's equations of motion with their constant coefficients
+/// worked out once from the parameters, so a derivative evaluation (four per
+/// RK4 step) costs one division (by cos θ) instead of seven: the
+/// coefficients are the ratios of the module equations, e.g. `(Iyy − Izz)/Ixx`
+/// and `1/Ixx`, rounded once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidBody {
+    g: f64,
+    inv_mass: f64,
+    /// `A_drag,i / m`.
+    drag_per_mass: [f64; 3],
+    /// `1/Ixx, 1/Iyy, 1/Izz`.
+    inv_inertia: [f64; 3],
+    /// `(Iyy − Izz)/Ixx, (Izz − Ixx)/Iyy, (Ixx − Iyy)/Izz`.
+    coupling: [f64; 3],
+    /// `Jr/Ixx, Jr/Iyy`.
+    gyro: [f64; 2],
+}
 
-    let mut d = StateVec::zeros();
-    d[idx::X] = x[idx::VX];
-    d[idx::Y] = x[idx::VY];
-    d[idx::Z] = x[idx::VZ];
-    d[idx::PHI] = pr + sphi * tth * qr + cphi * tth * rr;
-    d[idx::THETA] = cphi * qr - sphi * rr;
-    d[idx::PSI] = (sphi * qr + cphi * rr) / cth;
+impl RigidBody {
+    /// The equations of motion of a parameter set.
+    pub fn new(p: &QuadParams) -> Self {
+        Self {
+            g: p.g,
+            inv_mass: 1.0 / p.mass,
+            drag_per_mass: p.drag.map(|d| d / p.mass),
+            inv_inertia: [1.0 / p.ixx, 1.0 / p.iyy, 1.0 / p.izz],
+            coupling: [
+                (p.iyy - p.izz) / p.ixx,
+                (p.izz - p.ixx) / p.iyy,
+                (p.ixx - p.iyy) / p.izz,
+            ],
+            gyro: [p.jr / p.ixx, p.jr / p.iyy],
+        }
+    }
 
-    let vrel = [
-        x[idx::VX] - ext.wind.x,
-        x[idx::VY] - ext.wind.y,
-        x[idx::VZ] - ext.wind.z,
-    ];
-    d[idx::VX] =
-        (cphi * sth * cpsi + sphi * spsi) * f_m - p.drag[0] * vrel[0] * inv_m + ext.force.x * inv_m;
-    d[idx::VY] =
-        (cphi * sth * spsi - sphi * cpsi) * f_m - p.drag[1] * vrel[1] * inv_m + ext.force.y * inv_m;
-    d[idx::VZ] = -p.g + cphi * cth * f_m - p.drag[2] * vrel[2] * inv_m + ext.force.z * inv_m;
+    /// Time derivative of the state under input `u` (thrust and body
+    /// torques), rotor-speed sum `omega_r = ω1 − ω2 + ω3 − ω4` and external
+    /// influences.
+    ///
+    /// Each sine and cosine is computed once, by `libm` (a Rust port of
+    /// musl's fdlibm kernels, < 1 ulp): it is twice as fast as the platform
+    /// libm here and gives the same bits on every platform.
+    #[inline(always)]
+    pub fn derivative(&self, x: &StateVec, u: &Input, omega_r: f64, ext: &External) -> StateVec {
+        let (sphi, cphi) = libm::sincos(x[idx::PHI]);
+        let (sth, cth) = libm::sincos(x[idx::THETA]);
+        let (spsi, cpsi) = libm::sincos(x[idx::PSI]);
+        let sec_th = 1.0 / cth;
+        let tth = sth * sec_th;
+        let (pr, qr, rr) = (x[idx::P], x[idx::Q], x[idx::R]);
+        let f_m = u[input::THRUST] * self.inv_mass;
+        let (dm, im) = (&self.drag_per_mass, self.inv_mass);
+        let (c, j, ii) = (&self.coupling, &self.gyro, &self.inv_inertia);
 
-    d[idx::P] =
-        ((p.iyy - p.izz) * qr * rr - p.jr * qr * omega_r + u[input::TAU_PHI] + ext.torque.x)
-            / p.ixx;
-    d[idx::Q] =
-        ((p.izz - p.ixx) * pr * rr + p.jr * pr * omega_r + u[input::TAU_THETA] + ext.torque.y)
-            / p.iyy;
-    d[idx::R] = ((p.ixx - p.iyy) * pr * qr + u[input::TAU_PSI] + ext.torque.z) / p.izz;
-    d
+        StateVec::from([
+            x[idx::VX],
+            x[idx::VY],
+            x[idx::VZ],
+            pr + sphi * tth * qr + cphi * tth * rr,
+            cphi * qr - sphi * rr,
+            (sphi * qr + cphi * rr) * sec_th,
+            (cphi * sth * cpsi + sphi * spsi) * f_m - dm[0] * (x[idx::VX] - ext.wind.x)
+                + ext.force.x * im,
+            (cphi * sth * spsi - sphi * cpsi) * f_m - dm[1] * (x[idx::VY] - ext.wind.y)
+                + ext.force.y * im,
+            -self.g + cphi * cth * f_m - dm[2] * (x[idx::VZ] - ext.wind.z) + ext.force.z * im,
+            c[0] * qr * rr - j[0] * qr * omega_r + (u[input::TAU_PHI] + ext.torque.x) * ii[0],
+            c[1] * pr * rr + j[1] * pr * omega_r + (u[input::TAU_THETA] + ext.torque.y) * ii[1],
+            c[2] * pr * qr + (u[input::TAU_PSI] + ext.torque.z) * ii[2],
+        ])
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// The module equations written out term by term with the parameters
+    /// as given (divisions, std sin/cos), in the eq. (13) index order.
+    fn reference(p: &QuadParams, x: &StateVec, u: &Input, om: f64, e: &External) -> StateVec {
+        let (ph, th, ps) = (x[idx::PHI], x[idx::THETA], x[idx::PSI]);
+        let (pr, qr, rr) = (x[idx::P], x[idx::Q], x[idx::R]);
+        let v = [x[idx::VX], x[idx::VY], x[idx::VZ]];
+        let re3 = [
+            ph.cos() * th.sin() * ps.cos() + ph.sin() * ps.sin(),
+            ph.cos() * th.sin() * ps.sin() - ph.sin() * ps.cos(),
+            ph.cos() * th.cos(),
+        ];
+        let f = [e.force.x, e.force.y, e.force.z];
+        let w = [e.wind.x, e.wind.y, e.wind.z];
+        let acc = |i: usize| {
+            let grav = if i == 2 { p.g } else { 0.0 };
+            (re3[i] * u[0] - p.drag[i] * (v[i] - w[i]) + f[i]) / p.mass - grav
+        };
+        StateVec::from([
+            v[0],
+            v[1],
+            v[2],
+            pr + ph.sin() * th.tan() * qr + ph.cos() * th.tan() * rr,
+            ph.cos() * qr - ph.sin() * rr,
+            (ph.sin() * qr + ph.cos() * rr) / th.cos(),
+            acc(0),
+            acc(1),
+            acc(2),
+            ((p.iyy - p.izz) * qr * rr - p.jr * qr * om + u[1] + e.torque.x) / p.ixx,
+            ((p.izz - p.ixx) * pr * rr + p.jr * pr * om + u[2] + e.torque.y) / p.iyy,
+            ((p.ixx - p.iyy) * pr * qr + u[3] + e.torque.z) / p.izz,
+        ])
+    }
+
+    #[test]
+    fn matches_the_equations_written_out() {
+        let p = QuadParams {
+            drag: [0.3, 0.2, 0.1],
+            ..Default::default()
+        };
+        let body = RigidBody::new(&p);
+        let e = External {
+            force: Vector3::new(0.3, -0.2, 0.5),
+            torque: Vector3::new(1e-3, -2e-3, 5e-4),
+            wind: Vector3::new(2.0, -1.0, 0.5),
+        };
+        for k in 0..200 {
+            let x = StateVec::from_fn(|i, _| ((k * 12 + i) as f64 * 0.618).sin() * 1.4);
+            let u = Input::new(9.0 + (k as f64).cos(), 0.01, -0.02, 0.003);
+            let om = 50.0 * (k as f64 * 0.3).sin();
+            let (d, r) = (
+                body.derivative(&x, &u, om, &e),
+                reference(&p, &x, &u, om, &e),
+            );
+            for i in 0..12 {
+                let tol = 1e-14 * r[i].abs().max(1.0) / x[idx::THETA].cos().powi(2);
+                assert!(
+                    (d[i] - r[i]).abs() <= tol,
+                    "entry {i}: {} vs {}",
+                    d[i],
+                    r[i]
+                );
+            }
+        }
+    }
+
     #[test]
     fn hover_is_an_equilibrium() {
         let p = QuadParams::default();
         let u = Input::new(p.hover_thrust(), 0.0, 0.0, 0.0);
-        let d = derivative(&p, &StateVec::zeros(), &u, 0.0, &External::default());
+        let d = RigidBody::new(&p).derivative(&StateVec::zeros(), &u, 0.0, &External::default());
         assert!(d.norm() < 1e-15);
     }
 
@@ -99,7 +189,7 @@ mod tests {
         x[idx::P] = 1.0;
         x[idx::Q] = 1.0;
         let u = Input::new(p.hover_thrust(), 0.0, 0.0, 0.0);
-        let d = derivative(&p, &x, &u, 10.0, &External::default());
+        let d = RigidBody::new(&p).derivative(&x, &u, 10.0, &External::default());
         assert!((d[idx::P] + p.jr * 10.0 / p.ixx).abs() < 1e-12);
         assert!((d[idx::Q] - p.jr * 10.0 / p.iyy).abs() < 1e-12);
     }
@@ -115,7 +205,7 @@ mod tests {
             wind: Vector3::new(2.0, 0.0, 0.0),
             ..Default::default()
         };
-        let d = derivative(&p, &StateVec::zeros(), &u, 0.0, &ext);
+        let d = RigidBody::new(&p).derivative(&StateVec::zeros(), &u, 0.0, &ext);
         assert!((d[idx::VX] - 1.0).abs() < 1e-12);
     }
 }

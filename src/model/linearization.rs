@@ -11,7 +11,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::dynamics::{External, derivative};
+use super::dynamics::{External, RigidBody};
 use super::mixer::Mixer;
 use super::params::QuadParams;
 use super::state::{Input, StateVec, idx};
@@ -73,12 +73,13 @@ pub fn finite_difference_jacobian(
     h: f64,
 ) -> (SMatrix<f64, 12, 12>, SMatrix<f64, 12, 4>) {
     let mixer = Mixer::new(p);
+    let body = RigidBody::new(p);
     let mut x0 = StateVec::zeros();
     x0[idx::PSI] = psi0;
     let u0 = Input::new(p.hover_thrust(), 0.0, 0.0, 0.0);
     let f = |x: &StateVec, u: &Input| {
         let w = mixer.allocate(u, None).omega;
-        derivative(p, x, u, w[0] - w[1] + w[2] - w[3], &External::default())
+        body.derivative(x, u, w[0] - w[1] + w[2] - w[3], &External::default())
     };
     let mut a = SMatrix::<f64, 12, 12>::zeros();
     for j in 0..12 {

@@ -37,6 +37,9 @@ pub struct Mixer {
     kf: f64,
     km: f64,
     arm: f64,
+    /// `1/Kf, 1/(l Kf), 1/(l Kf), 1/Km`: the inverse map multiplies (four
+    /// divisions per control update saved).
+    inv: [f64; 4],
 }
 
 /// Coefficients of `s_i` in (S, a, b, c): `s_i = S/4 + ca·a + cb·b + cc·c`.
@@ -54,17 +57,19 @@ impl Mixer {
             kf: p.kf,
             km: p.km,
             arm: p.arm_length,
+            inv: [
+                1.0 / p.kf,
+                1.0 / (p.arm_length * p.kf),
+                1.0 / (p.arm_length * p.kf),
+                1.0 / p.km,
+            ],
         }
     }
 
     /// `s_i = ω_i|ω_i|` needed for a wrench (no limits).
     pub fn speeds_squared(&self, u: &Input) -> [f64; 4] {
         let (s, a, b, c) = self.normalized(u);
-        let mut out = [0.0; 4];
-        for (o, k) in out.iter_mut().zip(COEF.iter()) {
-            *o = s / 4.0 + k[0] * a + k[1] * b + k[2] * c;
-        }
-        out
+        squares(s, a, b, c)
     }
 
     /// The wrench produced by rotor speeds `omega`.
@@ -83,16 +88,14 @@ impl Mixer {
     pub fn allocate(&self, u: &Input, limits: Option<(f64, f64)>) -> Allocation {
         let (s, mut a, mut b, mut c) = self.normalized(u);
         let Some((wmin, wmax)) = limits else {
-            let sq = self.speeds_squared(u);
             return Allocation {
-                omega: sq.map(|v| v.signum() * v.abs().sqrt()),
+                omega: squares(s, a, b, c).map(|v| v.signum() * v.abs().sqrt()),
                 applied: *u,
                 clamped: false,
             };
         };
         let (lo, hi) = (wmin * wmin, wmax * wmax);
-        let sq =
-            |s: f64, a: f64, b: f64, c: f64| COEF.map(|k| s / 4.0 + k[0] * a + k[1] * b + k[2] * c);
+        let sq = squares;
         let fits = |v: &[f64; 4]| v.iter().all(|x| *x >= lo - 1e-12 && *x <= hi + 1e-12);
         let mut clamped = false;
         let mut s_used = s;
@@ -122,13 +125,15 @@ impl Mixer {
     }
 
     fn normalized(&self, u: &Input) -> (f64, f64, f64, f64) {
-        (
-            u[0] / self.kf,
-            u[1] / (self.arm * self.kf),
-            u[2] / (self.arm * self.kf),
-            u[3] / self.km,
-        )
+        let k = &self.inv;
+        (u[0] * k[0], u[1] * k[1], u[2] * k[2], u[3] * k[3])
     }
+}
+
+/// `s_i = S/4 + ca·a + cb·b + cc·c` for the four rotors.
+#[inline]
+fn squares(s: f64, a: f64, b: f64, c: f64) -> [f64; 4] {
+    COEF.map(|k| s / 4.0 + k[0] * a + k[1] * b + k[2] * c)
 }
 
 /// Largest `k ∈ [0, 1]` with `lo ≤ base_i + k·dir_i ≤ hi` for all i, given a

@@ -28,17 +28,6 @@ pub enum RunError {
     Sim(#[from] SimError),
 }
 
-/// The plant a scenario flies.
-pub fn build_plant(s: &Scenario) -> Box<dyn Plant> {
-    match s.plant {
-        PlantKind::Linear => Box::new(LinearPlant::new(s.params, 0.0)),
-        PlantKind::Nonlinear => Box::new(NonlinearPlant::new(
-            s.params,
-            s.sim.bounds.max_pitch_deg.to_radians(),
-        )),
-    }
-}
-
 /// A seed for random stream `stream` of a scenario seeded `seed`
 /// (SplitMix64 finalizer, Steele et al. 2014), so turbulence and sensor
 /// noise are independent streams of one scenario seed.
@@ -74,14 +63,38 @@ pub fn run_with_design(s: &Scenario, nominal: &QuadParams) -> Result<SimResult, 
         plant: s.plant,
     };
     let controller = s.controller.build(&ctx)?;
-    let plant = build_plant(s);
-    let mut actuator = Actuator::new(&s.params, &s.actuator);
     let kf = s.params.kf / nominal.kf;
     let km = s.params.km / nominal.km;
+    let scale = [kf, kf, kf, km];
     let mut controller = EffectivenessMismatch {
         inner: controller,
-        scale: [kf, kf, kf, km],
+        // Scaling by exactly one changes nothing: skip it.
+        scale: (scale != [1.0; 4]).then_some(scale),
     };
+    // Each plant is passed as its own type, not as a trait object, so the
+    // engine is compiled once per plant and the derivative inlines into the
+    // RK4 stages (the engine's hottest call, four times per step).
+    match s.plant {
+        PlantKind::Linear => fly(s, &LinearPlant::new(s.params, 0.0), &mut controller),
+        PlantKind::Nonlinear => {
+            let max_pitch = s.sim.bounds.max_pitch_deg.to_radians();
+            fly(
+                s,
+                &NonlinearPlant::new(s.params, max_pitch),
+                &mut controller,
+            )
+        }
+    }
+}
+
+/// Flies `s` on `plant` with `controller`, under the scenario's actuator,
+/// disturbances and sensor.
+fn fly<P: Plant>(
+    s: &Scenario,
+    plant: &P,
+    controller: &mut EffectivenessMismatch,
+) -> Result<SimResult, RunError> {
+    let mut actuator = Actuator::new(&s.params, &s.actuator);
     let mut env = Environment::new(&s.disturbance, s.sim.dt, derive_seed(s.seed, 0));
     let mut noisy;
     let sensor: &mut dyn Sensor = if s.sensor.is_perfect() {
@@ -91,9 +104,9 @@ pub fn run_with_design(s: &Scenario, nominal: &QuadParams) -> Result<SimResult, 
         &mut noisy
     };
     let result = simulate_with(
-        plant.as_ref(),
+        plant,
         &mut actuator,
-        &mut controller,
+        controller,
         &s.reference,
         &s.x0,
         &s.sim,
@@ -107,14 +120,18 @@ pub fn run_with_design(s: &Scenario, nominal: &QuadParams) -> Result<SimResult, 
 /// flight computer's mixer assumes nominal `kf`, `km` (see [`run_with_design`]).
 struct EffectivenessMismatch {
     inner: Box<dyn Controller>,
-    scale: [f64; 4],
+    /// `(kf/kf_nom, kf/kf_nom, kf/kf_nom, km/km_nom)`; `None` when all are 1.
+    scale: Option<[f64; 4]>,
 }
 
 impl Controller for EffectivenessMismatch {
+    #[inline]
     fn update(&mut self, t: f64, measured: &StateVec, reference: &StateVec) -> Input {
         let mut u = self.inner.update(t, measured, reference);
-        for (ui, s) in u.iter_mut().zip(self.scale) {
-            *ui *= s;
+        if let Some(scale) = self.scale {
+            for (ui, s) in u.iter_mut().zip(scale) {
+                *ui *= s;
+            }
         }
         u
     }

@@ -69,28 +69,32 @@ impl Bounds {
         Ok(())
     }
 
-    /// The first state beyond its bound, if any.
-    #[inline]
-    fn violation(&self, x: &StateVec) -> Option<Divergence> {
-        // Fast path, run after every plant step: all nine within bounds.
-        let within = |ids: [usize; 3], bound: f64| ids.iter().all(|&i| x[i].abs() <= bound);
-        if within([idx::X, idx::Y, idx::Z], self.position)
-            && within([idx::VX, idx::VY, idx::VZ], self.velocity)
-            && within([idx::P, idx::Q, idx::R], self.angular_rate)
-        {
-            return None;
+    /// The largest allowed |x_i| of each state (`f64::MAX` for the angles,
+    /// whose singularity is the plant's own check): a state is within
+    /// bounds and finite exactly when `|x_i| <= limit_i` for every i, since
+    /// the comparison is false for NaN and ±∞.
+    fn limits(&self) -> StateVec {
+        let mut l = StateVec::repeat(f64::MAX);
+        for (ids, bound) in self.groups() {
+            for i in ids {
+                l[i] = bound;
+            }
         }
-        self.first_violation(x)
+        l
     }
 
-    #[cold]
-    fn first_violation(&self, x: &StateVec) -> Option<Divergence> {
-        let groups = [
+    /// The bounded states and their bound.
+    fn groups(&self) -> [([usize; 3], f64); 3] {
+        [
             ([idx::X, idx::Y, idx::Z], self.position),
             ([idx::VX, idx::VY, idx::VZ], self.velocity),
             ([idx::P, idx::Q, idx::R], self.angular_rate),
-        ];
-        for (ids, bound) in groups {
+        ]
+    }
+
+    /// The first state beyond its bound, if any.
+    fn first_violation(&self, x: &StateVec) -> Option<Divergence> {
+        for (ids, bound) in self.groups() {
             for i in ids {
                 if x[i].abs() > bound {
                     return Some(Divergence::OutOfBounds {
@@ -249,6 +253,7 @@ where
     // (counters rather than `k % n`: two integer divisions per step cost
     // more than the rest of the bookkeeping).
     let (mut to_update, mut to_log) = (0usize, 0usize);
+    let limits = cfg.bounds.limits();
     while status.completed() && k < steps {
         let t = k as f64 * dt;
         if to_update == 0 {
@@ -294,11 +299,15 @@ where
         };
         let next = rk4_step(&mut f, t, &x, dt);
         let t_next = (k + 1) as f64 * dt;
-        let reason = match (0..12).find(|&i| !next[i].is_finite()) {
-            Some(i) => Some(Divergence::NonFinite {
-                quantity: STATE_NAMES[i].to_string(),
-            }),
-            None => plant.check(&next).or_else(|| cfg.bounds.violation(&next)),
+        // One branch-free pass for the usual case: finite and within bounds.
+        let within = next
+            .iter()
+            .zip(limits.iter())
+            .fold(true, |ok, (v, l)| ok & (v.abs() <= *l));
+        let reason = if within {
+            plant.check(&next)
+        } else {
+            divergence(plant, &cfg.bounds, &next)
         };
         if let Some(reason) = reason {
             status = RunStatus::Diverged {
@@ -325,4 +334,17 @@ where
         saturated_updates: saturated,
         peak_rotor_speed: peak,
     })
+}
+
+/// Why a state that failed the fast check stops the run: a non-finite
+/// value first, then the plant's own reason, then the first state beyond
+/// its bound.
+#[cold]
+fn divergence<P: Plant + ?Sized>(plant: &P, bounds: &Bounds, x: &StateVec) -> Option<Divergence> {
+    match (0..12).find(|&i| !x[i].is_finite()) {
+        Some(i) => Some(Divergence::NonFinite {
+            quantity: STATE_NAMES[i].to_string(),
+        }),
+        None => plant.check(x).or_else(|| bounds.first_violation(x)),
+    }
 }

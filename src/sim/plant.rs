@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::status::Divergence;
 use crate::model::linearization::hover_linearization;
 use crate::model::state::idx;
-use crate::model::{External, Input, LinearModel, QuadParams, StateVec, derivative};
+use crate::model::{External, Input, LinearModel, QuadParams, RigidBody, StateVec};
 
 /// Which plant a scenario flies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -45,21 +45,24 @@ pub trait Plant: Send + Sync {
 /// The nonlinear plant of [`crate::model::dynamics`].
 #[derive(Debug, Clone)]
 pub struct NonlinearPlant {
-    params: QuadParams,
+    body: RigidBody,
     max_pitch: f64,
 }
 
 impl NonlinearPlant {
     /// A nonlinear plant that stops when |θ| ≥ `max_pitch` (rad, < π/2).
     pub fn new(params: QuadParams, max_pitch: f64) -> Self {
-        Self { params, max_pitch }
+        Self {
+            body: RigidBody::new(&params),
+            max_pitch,
+        }
     }
 }
 
 impl Plant for NonlinearPlant {
-    #[inline]
+    #[inline(always)]
     fn derivative(&self, x: &StateVec, u: &Input, omega_r: f64, ext: &External) -> StateVec {
-        derivative(&self.params, x, u, omega_r, ext)
+        self.body.derivative(x, u, omega_r, ext)
     }
 
     fn check(&self, x: &StateVec) -> Option<Divergence> {
@@ -75,38 +78,36 @@ impl Plant for NonlinearPlant {
     }
 }
 
-/// The structural nonzeros of a fixed-size matrix, for a product `M v` that
-/// costs one multiply-add per nonzero instead of one per entry.
+/// The nonzero columns of a fixed-size matrix, for a product `M v` that
+/// skips the columns that are entirely zero.
 ///
-/// The entries are kept in column-major order, so each output element sums
-/// its terms in the same order as nalgebra's dense product; the skipped terms
-/// are exact zeros, so for finite `v` the result is the same to the bit.
+/// The product sums `M[:, j] v_j` over the kept columns in ascending `j`,
+/// the order of nalgebra's dense product, and the skipped terms are exact
+/// zeros, so for finite `v` the result is the same to the bit. Each column
+/// is a fixed-size vector, so the sum stays in registers (no per-entry
+/// read-modify-write of the output).
 #[derive(Debug, Clone)]
-struct SparseMatrix<const R: usize, const C: usize> {
-    /// `(row, column, value)` of every nonzero, column-major.
-    entries: Vec<(usize, usize, f64)>,
+struct ColumnSparse<const R: usize, const C: usize> {
+    /// `(j, M[:, j])` of every column with a nonzero entry, in order.
+    columns: Vec<(usize, SVector<f64, R>)>,
 }
 
-impl<const R: usize, const C: usize> SparseMatrix<R, C> {
-    /// The nonzeros of `m`.
+impl<const R: usize, const C: usize> ColumnSparse<R, C> {
+    /// The nonzero columns of `m`.
     fn new(m: &SMatrix<f64, R, C>) -> Self {
-        let mut entries = Vec::new();
-        for j in 0..C {
-            for i in 0..R {
-                if m[(i, j)] != 0.0 {
-                    entries.push((i, j, m[(i, j)]));
-                }
-            }
-        }
-        Self { entries }
+        let columns = (0..C)
+            .filter(|&j| m.column(j).iter().any(|a| *a != 0.0))
+            .map(|j| (j, m.column(j).into_owned()))
+            .collect();
+        Self { columns }
     }
 
     /// `M v`.
     #[inline]
     fn mul(&self, v: &SVector<f64, C>) -> SVector<f64, R> {
         let mut out = SVector::<f64, R>::zeros();
-        for &(i, j, a) in &self.entries {
-            out[i] += a * v[j];
+        for (j, col) in &self.columns {
+            out += col * v[*j];
         }
         out
     }
@@ -117,15 +118,18 @@ impl<const R: usize, const C: usize> SparseMatrix<R, C> {
 /// on both plants. External forces enter as `f/m`, torques as `τ/I`, wind
 /// through the drag terms `A_drag·w/m`.
 ///
-/// A and B are very sparse (8 and 4 nonzeros about hover), so the products
-/// run over their nonzeros only, found once when the plant is built.
+/// A is sparse (8 of 12 columns nonzero about hover), so the products run
+/// over the nonzero columns only, found once when the plant is built.
 #[derive(Debug, Clone)]
 pub struct LinearPlant {
     model: LinearModel,
-    a: SparseMatrix<12, 12>,
-    b: SparseMatrix<12, 4>,
-    params: QuadParams,
+    a: ColumnSparse<12, 12>,
+    b: ColumnSparse<12, 4>,
     u_hover: Input,
+    /// `1/m`, `A_drag,i/m` and `1/Ixx, 1/Iyy, 1/Izz` for the external terms.
+    inv_mass: f64,
+    drag_per_mass: [f64; 3],
+    inv_inertia: [f64; 3],
 }
 
 impl LinearPlant {
@@ -133,11 +137,13 @@ impl LinearPlant {
     pub fn new(params: QuadParams, psi0: f64) -> Self {
         let model = hover_linearization(&params, psi0);
         Self {
-            a: SparseMatrix::new(&model.a),
-            b: SparseMatrix::new(&model.b),
+            a: ColumnSparse::new(&model.a),
+            b: ColumnSparse::new(&model.b),
             model,
-            params,
             u_hover: Input::new(params.hover_thrust(), 0.0, 0.0, 0.0),
+            inv_mass: 1.0 / params.mass,
+            drag_per_mass: params.drag.map(|d| d / params.mass),
+            inv_inertia: [1.0 / params.ixx, 1.0 / params.iyy, 1.0 / params.izz],
         }
     }
 
@@ -148,16 +154,16 @@ impl LinearPlant {
 }
 
 impl Plant for LinearPlant {
-    #[inline]
+    #[inline(always)]
     fn derivative(&self, x: &StateVec, u: &Input, _omega_r: f64, ext: &External) -> StateVec {
         let mut d = self.a.mul(x) + self.b.mul(&(u - self.u_hover));
-        let p = &self.params;
+        let (dm, ii) = (&self.drag_per_mass, &self.inv_inertia);
         for (k, v) in [idx::VX, idx::VY, idx::VZ].into_iter().enumerate() {
-            d[v] += (ext.force[k] + p.drag[k] * ext.wind[k]) / p.mass;
+            d[v] += ext.force[k] * self.inv_mass + dm[k] * ext.wind[k];
         }
-        d[idx::P] += ext.torque.x / p.ixx;
-        d[idx::Q] += ext.torque.y / p.iyy;
-        d[idx::R] += ext.torque.z / p.izz;
+        for (k, w) in [idx::P, idx::Q, idx::R].into_iter().enumerate() {
+            d[w] += ext.torque[k] * ii[k];
+        }
         d
     }
 

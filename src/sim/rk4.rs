@@ -4,7 +4,7 @@ use nalgebra::SVector;
 
 /// One RK4 step of `ẋ = f(t, x)` from `(t, x)` over `dt`
 /// (Butcher 2008, eq. 235a): `x + dt/6 (k1 + 2k2 + 2k3 + k4)`.
-#[inline]
+#[inline(always)]
 pub fn rk4_step<const N: usize>(
     f: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
     t: f64,
