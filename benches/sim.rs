@@ -1,21 +1,22 @@
-//! Hot-path benchmarks: one RK4 step of the nonlinear plant (with the
-//! actuator evaluated per stage, as the engine does), one control update of
-//! the PID cascade and of LQR, and a whole 10-second flight of paper case 2
-//! at dt = 10 µs (10⁶ steps) with each controller on each plant, logged at
-//! 1 kHz.
+//! Hot-path benchmarks: one RK4 step of each plant (through the engine's
+//! `PlantStep`, ideal rotors), one control update of the PID cascade and of
+//! LQR, and a whole 10-second flight of paper case 2 at dt = 10 µs (10⁶
+//! steps) with each controller on each plant, logged at 1 kHz.
 //!
 //! Added for issue 6: the LQR design the CLI runs (CARE on the paper's
 //! model with Q in the paper's A-matrix order, plus K: what
-//! `bench/compare.py` compares with SciPy), one RK4 step of the nonlinear
-//! plant *including* the LQR update and mixer (the engine's per-step work
-//! with control at every step), and a 10-second nonlinear LQR flight that
-//! does not diverge (case 2's initial state scaled by 0.1; the full case 2
-//! reaches the pitch singularity at t = 0.264 s).
+//! `bench/compare.py` compares with SciPy); one RK4 step of the nonlinear
+//! plant *including* the LQR update and mixer, alone and as one step of a
+//! real flight (`simulate`, so with the engine's own per-step work); and a
+//! 10-second nonlinear LQR flight that does not diverge (case 2's initial
+//! state scaled by 0.1; the full case 2 reaches the pitch singularity at
+//! t = 0.264 s).
 //!
 //! Run with short times on small machines:
 //! `cargo bench --bench sim -- --warm-up-time 1 --measurement-time 3`.
 
 use std::hint::black_box;
+use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use quadlab::control::cascade::{CascadeOptions, PidCascade};
@@ -26,7 +27,7 @@ use quadlab::model::state::idx;
 use quadlab::model::{Actuator, ActuatorConfig, External, QuadParams, StateVec};
 use quadlab::scenario::{preset, run};
 use quadlab::sim::rk4::rk4_step;
-use quadlab::sim::{LinearPlant, NonlinearPlant, Plant, PlantKind};
+use quadlab::sim::{LinearPlant, NonlinearPlant, PlantKind, PlantStep, SimConfig, simulate};
 
 const DT: f64 = 1e-5;
 
@@ -39,26 +40,21 @@ fn plant_step(c: &mut Criterion) {
     let mut actuator = Actuator::new(&params, &ActuatorConfig::default());
     let u = quadlab::model::Input::new(10.0, 0.01, -0.02, 0.003);
     actuator.command(0.0, &u);
-    let ext = External::default();
     let x0 = case2_state();
-    let plants: [(&str, Box<dyn Plant>); 2] = [
-        (
-            "nonlinear",
-            Box::new(NonlinearPlant::new(params, 89f64.to_radians())),
-        ),
-        ("linear", Box::new(LinearPlant::new(params, 0.0))),
-    ];
-    for (name, plant) in plants {
-        c.bench_function(&format!("rk4 step, {name} plant"), |b| {
-            b.iter(|| {
-                let mut f = |tau: f64, s: &StateVec| {
-                    let (u, omega_r) = actuator.output_at(tau);
-                    plant.derivative(s, &u, omega_r, &ext)
-                };
-                rk4_step(&mut f, black_box(0.0), black_box(&x0), DT)
-            })
-        });
-    }
+    let nonlinear = NonlinearPlant::new(params, 89f64.to_radians());
+    let linear = LinearPlant::new(params, 0.0);
+    c.bench_function("rk4 step, nonlinear plant", |b| {
+        b.iter(|| {
+            let mut f = PlantStep::new(&nonlinear, &actuator, External::default());
+            rk4_step(&mut f, black_box(0.0), black_box(&x0), DT)
+        })
+    });
+    c.bench_function("rk4 step, linear plant", |b| {
+        b.iter(|| {
+            let mut f = PlantStep::new(&linear, &actuator, External::default());
+            rk4_step(&mut f, black_box(0.0), black_box(&x0), DT)
+        })
+    });
 }
 
 fn control_update(c: &mut Criterion) {
@@ -110,17 +106,44 @@ fn step_with_lqr(c: &mut Criterion) {
     let mut r = StateVec::zeros();
     r[idx::Z] = 0.45;
     let x0 = case2_state() * 0.1;
-    let ext = External::default();
     c.bench_function("rk4 step + LQR update + mixer, nonlinear plant", |b| {
         b.iter(|| {
             let x = black_box(&x0);
             let u: Input = lqr.update(0.0, x, black_box(&r));
             actuator.command(0.0, &u);
-            let (ua, omega_r) = actuator.held_output().expect("ideal rotors");
-            let mut f = |_tau: f64, s: &StateVec| plant.derivative(s, &ua, omega_r, &ext);
+            let mut f = PlantStep::new(&plant, &actuator, External::default());
             rk4_step(&mut f, 0.0, x, DT)
         })
     });
+
+    // The same work measured inside a real flight: each criterion iteration
+    // is one plant step of `simulate` (0.1 × case 2, LQR at every step, log
+    // at 1 kHz), so the figure also holds the engine's own per-step work:
+    // reference, sensor, disturbance, the state check and the log.
+    let mut s = preset("paper-case2").expect("preset exists");
+    s.sim.dt = DT;
+    s.sim.control_period = DT;
+    s.sim.log_every = 100;
+    let x0 = s.x0 * 0.1;
+    c.bench_function(
+        "engine step in a flight: LQR + mixer + RK4, nonlinear",
+        |b| {
+            b.iter_custom(|iters| {
+                let cfg = SimConfig {
+                    duration: iters as f64 * DT,
+                    ..s.sim
+                };
+                let mut actuator = Actuator::new(&params, &ActuatorConfig::default());
+                let mut lqr: Box<dyn Controller> =
+                    Box::new(Lqr::new(&params, k, ReferenceLaw::Tracking));
+                let start = Instant::now();
+                let res = simulate(&plant, &mut actuator, lqr.as_mut(), &s.reference, &x0, &cfg);
+                let elapsed = start.elapsed();
+                assert!(res.expect("flies").status.completed());
+                elapsed
+            })
+        },
+    );
 }
 
 /// A 10 s nonlinear LQR flight that completes: case 2's initial state

@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use super::Controller;
 use super::pid::{Pid, PidConfig, PidError};
 use crate::model::state::idx;
-use crate::model::{Input, QuadParams, StateVec};
+use crate::model::{Input, QuadParams, StateVec, trig};
 use crate::validate::{FieldError, positive};
 
 /// Options of the cascade; defaults are Table II with the sign each axis needs.
@@ -149,7 +149,9 @@ pub struct PidCascade {
     hover_thrust: f64,
     tilt_limit: f64,
     outer_every: usize,
-    count: usize,
+    /// Updates left until the outer loops run again (a countdown, not
+    /// `count % outer_every`: no integer division per update).
+    to_outer: usize,
     phi_des: f64,
     theta_des: f64,
 }
@@ -172,7 +174,7 @@ impl PidCascade {
             hover_thrust: params.hover_thrust(),
             tilt_limit: opts.tilt_limit_deg.to_radians(),
             outer_every: opts.outer_every,
-            count: 0,
+            to_outer: 0,
             phi_des: 0.0,
             theta_des: 0.0,
         })
@@ -197,8 +199,9 @@ pub fn wrap_angle(a: f64) -> f64 {
 impl Controller for PidCascade {
     fn update(&mut self, _t: f64, x: &StateVec, r: &StateVec) -> Input {
         let psi = x[idx::PSI];
-        if self.count % self.outer_every == 0 {
-            let (s, c) = psi.sin_cos();
+        if self.to_outer == 0 {
+            self.to_outer = self.outer_every;
+            let (s, c) = trig::sincos(psi);
             let xb = c * x[idx::X] + s * x[idx::Y];
             let yb = -s * x[idx::X] + c * x[idx::Y];
             let xb_ref = c * r[idx::X] + s * r[idx::Y];
@@ -207,7 +210,7 @@ impl Controller for PidCascade {
             self.theta_des = self.x.update(xb_ref, xb).clamp(-lim, lim);
             self.phi_des = self.y.update(yb_ref, yb).clamp(-lim, lim);
         }
-        self.count += 1;
+        self.to_outer -= 1;
         let thrust = self.hover_thrust + self.z.update(r[idx::Z], x[idx::Z]);
         let tau_phi = self.roll.update(self.phi_des, x[idx::PHI]);
         let tau_theta = self.pitch.update(self.theta_des, x[idx::THETA]);
@@ -227,7 +230,7 @@ impl Controller for PidCascade {
         ] {
             p.reset();
         }
-        self.count = 0;
+        self.to_outer = 0;
         self.phi_des = 0.0;
         self.theta_des = 0.0;
     }

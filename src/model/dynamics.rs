@@ -19,6 +19,7 @@ use nalgebra::Vector3;
 
 use super::params::QuadParams;
 use super::state::{Input, StateVec, idx, input};
+use super::trig;
 
 /// External influences on the airframe during one integration step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -71,14 +72,13 @@ impl RigidBody {
     /// torques), rotor-speed sum `omega_r = ω1 − ω2 + ω3 − ω4` and external
     /// influences.
     ///
-    /// Each sine and cosine is computed once, by `libm` (a Rust port of
-    /// musl's fdlibm kernels, < 1 ulp): it is twice as fast as the platform
-    /// libm here and gives the same bits on every platform.
+    /// Each sine and cosine is computed once, by [`trig::sincos`] (libm's,
+    /// the same bits on every platform).
     #[inline(always)]
     pub fn derivative(&self, x: &StateVec, u: &Input, omega_r: f64, ext: &External) -> StateVec {
-        let (sphi, cphi) = libm::sincos(x[idx::PHI]);
-        let (sth, cth) = libm::sincos(x[idx::THETA]);
-        let (spsi, cpsi) = libm::sincos(x[idx::PSI]);
+        let (sphi, cphi) = trig::sincos(x[idx::PHI]);
+        let (sth, cth) = trig::sincos(x[idx::THETA]);
+        let (spsi, cpsi) = trig::sincos(x[idx::PSI]);
         let sec_th = 1.0 / cth;
         let tth = sth * sec_th;
         let (pr, qr, rr) = (x[idx::P], x[idx::Q], x[idx::R]);

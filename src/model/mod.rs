@@ -9,6 +9,7 @@ pub mod linearization;
 pub mod mixer;
 pub mod params;
 pub mod state;
+pub mod trig;
 
 pub use actuator::{Actuator, ActuatorConfig};
 pub use dynamics::{External, RigidBody};

@@ -18,12 +18,12 @@ use super::disturbance::{Calm, Disturbance};
 use super::log::Trajectory;
 use super::plant::Plant;
 use super::reference::ReferenceSignal;
-use super::rk4::rk4_step;
+use super::rk4::{RightHandSide, rk4_step};
 use super::sensor::{PerfectSensor, Sensor};
 use super::status::{Divergence, RunStatus};
 use crate::control::Controller;
 use crate::model::state::{INPUT_NAMES, STATE_NAMES, idx};
-use crate::model::{Actuator, StateVec};
+use crate::model::{Actuator, External, Input, StateVec};
 use crate::validate::{FieldError, positive};
 
 /// Bounds beyond which a run counts as diverged.
@@ -291,12 +291,7 @@ where
             traj.push(t, &x, &r, &ua, actuator.speeds_at(t));
         }
         to_log -= 1;
-        let ext = disturbance.at(t, dt);
-        let held = actuator.held_output();
-        let mut f = |tau: f64, s: &StateVec| {
-            let (u, omega_r) = held.unwrap_or_else(|| actuator.output_at(tau));
-            plant.derivative(s, &u, omega_r, &ext)
-        };
+        let mut f = PlantStep::new(plant, actuator, disturbance.at(t, dt));
         let next = rk4_step(&mut f, t, &x, dt);
         let t_next = (k + 1) as f64 * dt;
         // One branch-free pass for the usual case: finite and within bounds.
@@ -334,6 +329,38 @@ where
         saturated_updates: saturated,
         peak_rotor_speed: peak,
     })
+}
+
+/// The right-hand side of one plant step: the plant under the actuator's
+/// output at each stage time and the step's external influences. With ideal
+/// rotors the actuator output is the same at every stage, so it is
+/// evaluated once per step.
+pub struct PlantStep<'a, P: ?Sized> {
+    plant: &'a P,
+    actuator: &'a Actuator,
+    held: Option<(Input, f64)>,
+    ext: External,
+}
+
+impl<'a, P: Plant + ?Sized> PlantStep<'a, P> {
+    /// `plant` driven by `actuator` under `ext` for one step.
+    #[inline(always)]
+    pub fn new(plant: &'a P, actuator: &'a Actuator, ext: External) -> Self {
+        Self {
+            plant,
+            actuator,
+            held: actuator.held_output(),
+            ext,
+        }
+    }
+}
+
+impl<P: Plant + ?Sized> RightHandSide<12> for PlantStep<'_, P> {
+    #[inline(always)]
+    fn eval(&mut self, tau: f64, s: &StateVec) -> StateVec {
+        let (u, omega_r) = self.held.unwrap_or_else(|| self.actuator.output_at(tau));
+        self.plant.derivative(s, &u, omega_r, &self.ext)
+    }
 }
 
 /// Why a state that failed the fast check stops the run: a non-finite

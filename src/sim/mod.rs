@@ -11,7 +11,7 @@ pub mod rk4;
 pub mod sensor;
 pub mod status;
 
-pub use engine::{Bounds, SimConfig, SimError, SimResult, simulate, simulate_with};
+pub use engine::{Bounds, PlantStep, SimConfig, SimError, SimResult, simulate, simulate_with};
 pub use log::Trajectory;
 pub use plant::{LinearPlant, NonlinearPlant, Plant, PlantKind};
 pub use reference::{ChannelProfile, ReferenceSignal, Setpoints};

@@ -2,20 +2,38 @@
 
 use nalgebra::SVector;
 
+/// A right-hand side `ẋ = f(t, x)`. Closures are right-hand sides; the
+/// engine uses its own type whose `eval` is always inlined, so the four
+/// stage derivatives stay in registers instead of going through memory
+/// (returned through the stack, the 8-byte stores of one derivative and the
+/// 16-byte loads of the next stage cannot be forwarded, which stalled
+/// every stage).
+pub trait RightHandSide<const N: usize> {
+    /// `f(t, x)`.
+    fn eval(&mut self, t: f64, x: &SVector<f64, N>) -> SVector<f64, N>;
+}
+
+impl<const N: usize, F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>> RightHandSide<N> for F {
+    #[inline(always)]
+    fn eval(&mut self, t: f64, x: &SVector<f64, N>) -> SVector<f64, N> {
+        self(t, x)
+    }
+}
+
 /// One RK4 step of `ẋ = f(t, x)` from `(t, x)` over `dt`
 /// (Butcher 2008, eq. 235a): `x + dt/6 (k1 + 2k2 + 2k3 + k4)`.
 #[inline(always)]
 pub fn rk4_step<const N: usize>(
-    f: &mut impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    f: &mut impl RightHandSide<N>,
     t: f64,
     x: &SVector<f64, N>,
     dt: f64,
 ) -> SVector<f64, N> {
     let h2 = 0.5 * dt;
-    let k1 = f(t, x);
-    let k2 = f(t + h2, &(x + k1 * h2));
-    let k3 = f(t + h2, &(x + k2 * h2));
-    let k4 = f(t + dt, &(x + k3 * dt));
+    let k1 = f.eval(t, x);
+    let k2 = f.eval(t + h2, &(x + k1 * h2));
+    let k3 = f.eval(t + h2, &(x + k2 * h2));
+    let k4 = f.eval(t + dt, &(x + k3 * dt));
     x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
 }
 
