@@ -19,10 +19,11 @@ What it does:
    design"` (the same call the CLI makes: CARE, K and the residual).
 
 2. Flies one closed loop three ways: LQR with the tracking law
-   U = U_hover - K (x - x_ref) on the nonlinear plant (a port of
-   src/model/dynamics.rs: gyroscopic term with Jr = 3.357e-5 and Omega_r from
-   the mixer inverse, exact Euler kinematics, zero drag), ideal rotors, no
-   rotor limits:
+   U = U_hover - K (x - x_ref) on the nonlinear plant (the equations of
+   src/model/dynamics.rs written out plainly, with divisions and math.sin /
+   math.cos, so an independent reference rather than the same operations:
+   gyroscopic term with Jr = 3.357e-5 and Omega_r from the mixer inverse,
+   exact Euler kinematics, zero drag), ideal rotors, no rotor limits:
    - a straightforward NumPy RK4 loop at quadlab's step, control at every
      step and held over the RK4 stages (zero-order hold), as quadlab's engine;
    - scipy.integrate.solve_ivp (RK45, rtol 1e-10, atol 1e-12) with the control
