@@ -89,7 +89,7 @@ impl Mixer {
         let (s, mut a, mut b, mut c) = self.normalized(u);
         let Some((wmin, wmax)) = limits else {
             return Allocation {
-                omega: squares(s, a, b, c).map(|v| v.signum() * v.abs().sqrt()),
+                omega: squares(s, a, b, c).map(|v| v.abs().sqrt().copysign(v)),
                 applied: *u,
                 clamped: false,
             };
