@@ -87,6 +87,17 @@ fn benches(c: &mut Criterion) {
         bn.iter(|| solve_care(black_box(&a20), black_box(&b20), &q20, &r20, None).expect("care"))
     });
 
+    // The same random system sampled with a zero-order hold at 50 ms.
+    let (a20d, b20d) = zoh_discretize(&a20, &b20, 0.05).expect("zoh");
+    let sol = solve_dare(&a20d, &b20d, &q20, &r20, None).expect("random DARE");
+    println!(
+        "random DARE n=20 (ZOH 50 ms): relative residual {:.2e}, {} iterations",
+        sol.residual, sol.iterations
+    );
+    c.bench_function("dare_random_20_zoh_50ms", |bn| {
+        bn.iter(|| solve_dare(black_box(&a20d), black_box(&b20d), &q20, &r20, None).expect("dare"))
+    });
+
     // Lyapunov with the paper's closed-loop matrix (12 states).
     let sol = solve_care(&a, &b, &q, &r, None).expect("paper CARE");
     let acl = &a - &b * &sol.k;

@@ -20,7 +20,7 @@ use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use quadlab::control::cascade::{CascadeOptions, PidCascade};
-use quadlab::control::lqr::{Lqr, LqrOptions, ReferenceLaw, design};
+use quadlab::control::lqr::{Lqr, LqrDesign, LqrOptions, ReferenceLaw, design};
 use quadlab::control::{Controller, ControllerSpec};
 use quadlab::model::Input;
 use quadlab::model::state::idx;
@@ -174,6 +174,13 @@ fn flight(c: &mut Criterion) {
         for (name, spec) in [
             ("pid", ControllerSpec::Pid(Box::default())),
             ("lqr", ControllerSpec::Lqr(LqrOptions::default())),
+            (
+                "dlqr",
+                ControllerSpec::Lqr(LqrOptions {
+                    design: LqrDesign::Discrete,
+                    ..Default::default()
+                }),
+            ),
         ] {
             let mut s = preset("paper-case2").expect("preset exists");
             s.sim.dt = DT;
