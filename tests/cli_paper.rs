@@ -74,6 +74,29 @@ fn paper_writes_everything_with_the_key_numbers() {
     // The tracking law reaches the reference; so does the PID (integral action).
     assert!((z_final(1, "linear", "lqr") - 0.45).abs() < 1e-4);
     assert!((z_final(1, "linear", "pid") - 0.45).abs() < 1e-3);
+    // Each flight has its twin: the chaotic case-2 nonlinear PID flight is
+    // flagged, a damped LQR flight keeps the 1e-12 m offset near its size,
+    // and the report says which flights are sensitive.
+    let sens = |case: u64, plant: &str, ctrl: &str| {
+        runs.iter()
+            .find(|r| r["case"] == case && r["plant"] == plant && r["controller"] == ctrl)
+            .unwrap()["sensitivity"]
+            .clone()
+    };
+    let chaotic = sens(2, "nonlinear", "pid");
+    assert_eq!(chaotic["sensitive"], true, "{chaotic}");
+    assert!(chaotic["max_deviation"].as_f64().unwrap() > 1e-3);
+    let damped = sens(1, "linear", "lqr");
+    assert_eq!(damped["sensitive"], false, "{damped}");
+    assert!(
+        damped["max_deviation"].as_f64().unwrap() < 1e-10,
+        "{damped}"
+    );
+    let flagged = runs
+        .iter()
+        .filter(|r| r["sensitivity"]["sensitive"] == true);
+    assert_eq!(flagged.count(), 1, "only the case-2 nonlinear PID flight");
+    assert!(md.contains("Sensitive here: case 2, nonlinear plant, PID."));
     // Every claim has a verdict, and the table carries the paper's K.
     assert!(m["claims"].as_array().unwrap().len() >= 15);
     let k = &m["gains"]["computed_q_paper_a"];

@@ -27,7 +27,9 @@ use crate::report::document::{Block, Document, render_html, render_markdown};
 use crate::report::error::{StudyError, write_listed};
 use crate::report::plot::{render_png, render_svg};
 use crate::report::trajectory_csv;
+use crate::scenario::Sensitivity;
 use crate::scenario::presets::{PAPER_DT, PAPER_DURATION};
+use crate::scenario::sensitivity::{SENSITIVE_DEVIATION, TWIN_OFFSET};
 use crate::sim::RunStatus;
 
 /// Figure size in pixels.
@@ -43,6 +45,7 @@ struct RunRecord<'a> {
     status: &'a RunStatus,
     elapsed_time: f64,
     metrics: &'a FlightMetrics,
+    sensitivity: &'a Sensitivity,
 }
 
 /// The gains side by side.
@@ -195,6 +198,77 @@ fn regulation_table(runs: &[&PaperRun]) -> Block {
     }
 }
 
+/// Every flight against its twin from a rounding-level offset of the start
+/// ([`crate::scenario::sensitivity`]).
+fn sensitivity_section(runs: &[PaperRun]) -> Vec<Block> {
+    let label = |r: &PaperRun| {
+        format!(
+            "case {}, {} plant, {}",
+            r.case,
+            r.plant.name(),
+            r.variant.label()
+        )
+    };
+    let sensitive: Vec<String> = runs
+        .iter()
+        .filter(|r| r.sensitivity.sensitive)
+        .map(label)
+        .collect();
+    let verdict = if sensitive.is_empty() {
+        "No flight here is sensitive.".to_string()
+    } else {
+        format!(
+            "Sensitive here: {}. Their settling times, overshoots and peak counts mean about one digit, and only of that flight.",
+            sensitive.join("; ")
+        )
+    };
+    vec![
+        Block::Heading {
+            level: 2,
+            text: "How far each flight can be trusted".to_string(),
+        },
+        Block::Paragraph(format!(
+            "Each flight is flown again from an initial x {TWIN_OFFSET:e} m further, about the size of the change a different rounding makes (another sin/cos, x·(1/m) instead of x/m). The table gives the largest deviation between the two logs (absolute for states of order one, relative for larger ones), in which state and when. Above {SENSITIVE_DEVIATION:e}, or if only one of the two diverges, a flight is **sensitive**: its printed metrics would change under a change of the code that only rounds differently. {verdict}"
+        )),
+        Block::Table {
+            headers: [
+                "case",
+                "plant",
+                "controller",
+                "largest deviation",
+                "state",
+                "at (s)",
+                "verdict",
+            ]
+            .map(str::to_string)
+            .to_vec(),
+            rows: runs
+                .iter()
+                .map(|r| {
+                    let s = &r.sensitivity;
+                    vec![
+                        r.case.to_string(),
+                        r.plant.name().to_string(),
+                        r.variant.label().to_string(),
+                        format!("{:.1e}", s.max_deviation),
+                        s.state.to_string(),
+                        format!("{:.3}", s.time),
+                        if s.sensitive {
+                            "**sensitive**"
+                        } else {
+                            "reproducible"
+                        }
+                        .to_string(),
+                    ]
+                })
+                .collect(),
+            caption: Some(format!(
+                "Each flight against its twin from x0 + {TWIN_OFFSET:e} m."
+            )),
+        },
+    ]
+}
+
 fn gain_table(paper: &Gain, a: &Gain, b: &Gain) -> Block {
     let mut rows = Vec::new();
     for r in 0..4 {
@@ -301,6 +375,7 @@ pub fn write_paper(dir: &Path) -> Result<PaperOutput, StudyError> {
             status: &r.result.status,
             elapsed_time: r.result.final_time,
             metrics: &r.metrics,
+            sensitivity: &r.sensitivity,
         });
     }
     let metrics = serde_json::json!({
@@ -432,6 +507,7 @@ fn build_document(
             });
         }
     }
+    b.extend(sensitivity_section(runs));
     b.push(Block::Heading {
         level: 2,
         text: "LQR gains: paper vs computed".to_string(),

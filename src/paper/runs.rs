@@ -1,6 +1,8 @@
 //! The run matrix: the three paper cases × the two plants × the controller
 //! variants (the PID cascade, LQR with the tracking law, LQR with the
-//! paper-faithful reference injection), flown in parallel.
+//! paper-faithful reference injection), flown in parallel, each with its
+//! twin from a rounding-level offset of the start
+//! ([`crate::scenario::sensitivity`]).
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -8,7 +10,8 @@ use serde::Serialize;
 use crate::analysis::{FlightMetrics, flight_metrics};
 use crate::control::ControllerSpec;
 use crate::control::lqr::{LqrOptions, ReferenceLaw};
-use crate::scenario::{RunError, Scenario, preset, run};
+use crate::scenario::sensitivity::{compare, twin};
+use crate::scenario::{RunError, Scenario, Sensitivity, preset, run};
 use crate::sim::{PlantKind, SimResult};
 
 /// A controller variant of the comparison.
@@ -77,6 +80,8 @@ pub struct PaperRun {
     pub result: SimResult,
     /// Its metrics.
     pub metrics: FlightMetrics,
+    /// How much of it survives a rounding-level change of the start.
+    pub sensitivity: Sensitivity,
 }
 
 impl PaperRun {
@@ -106,7 +111,11 @@ pub fn fly_all() -> Result<Vec<PaperRun>, RunError> {
     jobs.par_iter()
         .map(|&(case, plant, variant)| {
             let sc = scenario(case, plant, variant).expect("the paper presets exist");
-            let result = run(&sc)?;
+            // The flight and its twin as two rayon tasks, so the 36 flights
+            // balance over the threads.
+            let (result, twin) = rayon::join(|| run(&sc), || run(&twin(&sc)));
+            let result = result?;
+            let sensitivity = compare(&result, &twin?);
             let metrics = flight_metrics(&result, &sc.x0, &sc.reference, sc.params.hover_thrust());
             Ok(PaperRun {
                 case,
@@ -115,6 +124,7 @@ pub fn fly_all() -> Result<Vec<PaperRun>, RunError> {
                 scenario: sc,
                 result,
                 metrics,
+                sensitivity,
             })
         })
         .collect()
