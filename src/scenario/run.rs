@@ -88,21 +88,31 @@ pub fn run_with_design(s: &Scenario, nominal: &QuadParams) -> Result<SimResult, 
 }
 
 /// Flies `s` on `plant` with `controller`, under the scenario's actuator,
-/// disturbances and sensor.
+/// disturbances and sensor (also passed as its own type: a perfect sensor
+/// then costs nothing).
 fn fly<P: Plant>(
     s: &Scenario,
     plant: &P,
     controller: &mut EffectivenessMismatch,
 ) -> Result<SimResult, RunError> {
+    if s.sensor.is_perfect() {
+        fly_with(s, plant, controller, &mut PerfectSensor)
+    } else {
+        let seed = derive_seed(s.seed, 1);
+        let mut noisy = NoisySensor::new(&s.sensor, s.sim.control_period, seed);
+        fly_with(s, plant, controller, &mut noisy)
+    }
+}
+
+/// [`fly`] with the sensor chosen.
+fn fly_with<P: Plant, S: Sensor>(
+    s: &Scenario,
+    plant: &P,
+    controller: &mut EffectivenessMismatch,
+    sensor: &mut S,
+) -> Result<SimResult, RunError> {
     let mut actuator = Actuator::new(&s.params, &s.actuator);
     let mut env = Environment::new(&s.disturbance, s.sim.dt, derive_seed(s.seed, 0));
-    let mut noisy;
-    let sensor: &mut dyn Sensor = if s.sensor.is_perfect() {
-        &mut PerfectSensor
-    } else {
-        noisy = NoisySensor::new(&s.sensor, s.sim.control_period, derive_seed(s.seed, 1));
-        &mut noisy
-    };
     let result = simulate_with(
         plant,
         &mut actuator,
