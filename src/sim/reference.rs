@@ -88,7 +88,8 @@ impl ChannelProfile {
 /// Setpoints on any of x, y, z and ψ (the others are zero).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Setpoints {
-    channels: Vec<(usize, ChannelProfile)>,
+    /// The profile of each of [`REFERENCE_CHANNELS`], in that order.
+    channels: [Option<ChannelProfile>; 4],
 }
 
 /// The channels a setpoint may address.
@@ -99,6 +100,11 @@ pub const REFERENCE_CHANNELS: [(&str, usize); 4] = [
     ("psi", idx::PSI),
 ];
 
+/// The slot of state `index` in [`REFERENCE_CHANNELS`].
+fn slot(index: usize) -> Option<usize> {
+    REFERENCE_CHANNELS.iter().position(|(_, i)| *i == index)
+}
+
 impl Setpoints {
     /// No setpoints: hold the origin.
     pub fn new() -> Self {
@@ -106,28 +112,32 @@ impl Setpoints {
     }
 
     /// Adds (or replaces) the profile of state `index`.
+    ///
+    /// # Panics
+    /// If `index` is not one of [`REFERENCE_CHANNELS`]' states (scenario
+    /// files are checked for that with an error naming the channel).
     pub fn with(mut self, index: usize, profile: ChannelProfile) -> Self {
-        self.channels.retain(|(i, _)| *i != index);
-        self.channels.push((index, profile));
-        self.channels.sort_by_key(|(i, _)| *i);
+        let k = slot(index).unwrap_or_else(|| panic!("state {index} is not a reference channel"));
+        self.channels[k] = Some(profile);
         self
     }
 
     /// The profile of a state, if any.
     pub fn profile(&self, index: usize) -> Option<&ChannelProfile> {
-        self.channels
-            .iter()
-            .find(|(i, _)| *i == index)
-            .map(|(_, p)| p)
+        self.channels[slot(index)?].as_ref()
     }
 }
 
 impl ReferenceSignal for Setpoints {
+    /// Built at the constant indices of [`REFERENCE_CHANNELS`] (the loop
+    /// unrolls), so the vector is assembled in registers: stores at
+    /// run-time indices, read back at once as 16-byte loads, stalled
+    /// store-to-load forwarding at every control update.
     #[inline]
     fn at(&self, t: f64) -> StateVec {
         let mut r = StateVec::zeros();
-        for (i, p) in &self.channels {
-            r[*i] = p.value_at(t);
+        for ((_, i), p) in REFERENCE_CHANNELS.iter().zip(&self.channels) {
+            r[*i] = p.map_or(0.0, |p| p.value_at(t));
         }
         r
     }
