@@ -379,3 +379,50 @@ fn an_interrupted_sweep_resumes_from_its_complete_rows() {
     assert!(read(out.join("flights.csv")) == full);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A `[variants]` controller flies beside the built-in one under its own
+/// name: its rows, its summary group and its trajectory files carry the
+/// name, and its options change the flights. (DLQR, because the continuous
+/// LQR of the paper's weights is unstable at this 1 ms control period.)
+#[test]
+fn a_controller_variant_flies_under_its_name() {
+    let dir = temp_dir("variants");
+    let cfg = write_config(
+        &dir,
+        &format!(
+            "{}\n[variants.dlqr-slow-z]\nkind = \"lqr\"\ndesign = \"discrete\"\nq_diag = [500, 200, 0.01, 500, 200, 3, 10, 10, 10, 0.25, 10, 1]\n",
+            CONFIG
+                .replace(
+                    "[\"pid\", \"lqr\", \"dlqr\"]",
+                    "[\"dlqr\", \"dlqr-slow-z\"]"
+                )
+                .replace("control_period = 0.002", "control_period = 0.001")
+                .replace("levels = [0.0, 1.0]", "levels = [1.0]")
+        ),
+    );
+    let out = dir.join("out");
+    ok(&quadlab(&["sweep", &cfg, "--out", out.to_str().unwrap()]));
+    let csv = String::from_utf8(read(out.join("flights.csv"))).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (c, st, peak) = (col("controller"), col("status"), col("z_peak"));
+    let z_peaks = |ctrl: &str| -> Vec<f64> {
+        csv.lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[c] == ctrl)
+            .inspect(|f| assert_eq!(f[st], "completed", "{f:?}"))
+            .map(|f| f[peak].parse().unwrap())
+            .collect()
+    };
+    let (base, slow) = (z_peaks("dlqr"), z_peaks("dlqr-slow-z"));
+    assert_eq!((base.len(), slow.len()), (6, 6), "{csv}");
+    // q_z = 0.01 instead of 1.71: every sample flies differently
+    for (b, s) in base.iter().zip(&slow) {
+        assert!((b - s).abs() > 1e-3, "dlqr {b} vs dlqr-slow-z {s}");
+    }
+    let summary = String::from_utf8(read(out.join("summary.json"))).unwrap();
+    assert!(summary.contains("\"dlqr-slow-z\""), "{summary}");
+    assert!(out.join("trajectories/dlqr-slow-z-0.csv").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -20,11 +20,22 @@
 //! [uncertainty]            # any of mass, ixx, iyy, izz, kf, km, motor_time_constant
 //! mass = { dist = "uniform", percent = 30 }   # nominal × (1 + U(−30 %, +30 %))
 //! ixx = { dist = "normal", percent = 10 }     # nominal × (1 + N(0, 10 %)), cut at ±3σ
+//!
+//! [variants.lqr-slow-z]    # a controller with its own options, listed in
+//! kind = "lqr"             # `controllers` by this name: the keys of a
+//! q_diag = [500, 200, 0.2, 500, 200, 3, 10, 10, 10, 0.25, 10, 1]  # scenario's [controller]
 //! ```
+//!
+//! A name in `controllers` is a `[variants]` entry if there is one, else a
+//! built-in controller with its default options. A variant's name may not
+//! be a built-in name, must be listed in `controllers`, and names files
+//! (`<name>-<sample>.csv`), so it is lower-case letters, digits, `-` and
+//! `_`.
 //!
 //! Unknown keys are errors naming the key; every number is validated and the
 //! error names the field, the value and what is allowed.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -95,7 +106,13 @@ pub struct SweepFile {
     /// Parameter distributions.
     #[serde(default)]
     pub uncertainty: Uncertainty,
+    /// Controllers with their own options, by the name `controllers` lists.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub variants: BTreeMap<String, ControllerSpec>,
 }
+
+/// Longest variant name.
+const MAX_VARIANT_NAME: usize = 40;
 
 /// A validated sweep, ready to run.
 #[derive(Debug, Clone)]
@@ -104,7 +121,7 @@ pub struct SweepConfig {
     pub file: SweepFile,
     /// The base scenario with the overrides applied (nominal parameters).
     pub scenario: Scenario,
-    /// The controllers, in config order.
+    /// The controllers, in config order (named by `file.controllers`).
     pub controllers: Vec<ControllerSpec>,
     /// Uncertainty scales (at least one).
     pub levels: Vec<f64>,
@@ -193,6 +210,37 @@ impl SweepFile {
                     format!("controllers[{i}]"),
                     c,
                     "is listed twice; list each controller once",
+                ));
+            }
+        }
+        for name in self.variants.keys() {
+            let field = format!("variants.{name}");
+            let file_safe = name.len() <= MAX_VARIANT_NAME
+                && name.starts_with(|c: char| c.is_ascii_lowercase() || c.is_ascii_digit())
+                && name
+                    .chars()
+                    .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_');
+            if !file_safe {
+                return Err(FieldError::new(
+                    field,
+                    name,
+                    format!(
+                        "is not a usable name: up to {MAX_VARIANT_NAME} lower-case letters, digits, '-' and '_', starting with a letter or digit"
+                    ),
+                ));
+            }
+            if CONTROLLER_NAMES.contains(&name.as_str()) {
+                return Err(FieldError::new(
+                    field,
+                    name,
+                    "is a built-in controller's name; give the variant its own",
+                ));
+            }
+            if !self.controllers.contains(name) {
+                return Err(FieldError::new(
+                    field,
+                    name,
+                    "is defined but not listed in controllers",
                 ));
             }
         }
@@ -317,14 +365,27 @@ impl SweepConfig {
         }
         let mut controllers = Vec::with_capacity(file.controllers.len());
         for (i, name) in file.controllers.iter().enumerate() {
-            let spec = ControllerSpec::by_name(name).map_err(|e| {
-                field(FieldError::new(
-                    format!("controllers[{i}]"),
-                    e.value,
-                    e.allowed,
-                ))
-            })?;
-            spec.validate(scenario.sim.control_period).map_err(field)?;
+            let spec = match file.variants.get(name) {
+                Some(v) => {
+                    // Its options' errors name the variant's table.
+                    v.validate(scenario.sim.control_period).map_err(|e| {
+                        let key = e.field.strip_prefix("controller.").unwrap_or(&e.field);
+                        field(FieldError::new(
+                            format!("variants.{name}.{key}"),
+                            e.value,
+                            e.allowed,
+                        ))
+                    })?;
+                    v.clone()
+                }
+                None => ControllerSpec::by_name(name).map_err(|e| {
+                    field(FieldError::new(
+                        format!("controllers[{i}]"),
+                        e.value,
+                        format!("{}, or a name defined under [variants]", e.allowed),
+                    ))
+                })?,
+            };
             controllers.push(spec);
         }
         let mut identity = serde_json::to_vec(&file).map_err(|e| ConfigError::Parse {
@@ -448,6 +509,80 @@ mass = { dist = "uniform", percent = 30 }
             let e = parse(&text).unwrap_err().to_string();
             assert!(e.contains(expect), "{to}: {e}");
         }
+    }
+
+    /// Two LQR designs side by side: the built-in one and a variant that
+    /// barely weighs z.
+    const VARIANT: &str = r#"
+[variants.lqr-slow-z]
+kind = "lqr"
+q_diag = [500, 200, 0.01, 500, 200, 3, 10, 10, 10, 0.25, 10, 1]
+"#;
+
+    fn with_variant(text: &str) -> String {
+        format!(
+            "{}{VARIANT}",
+            text.replace("[\"pid\", \"dlqr\"]", "[\"lqr\", \"lqr-slow-z\"]")
+        )
+    }
+
+    #[test]
+    fn a_variant_is_listed_by_its_name_with_its_options() {
+        let c = parse(&with_variant(GOOD)).unwrap();
+        assert_eq!(c.file.controllers, ["lqr", "lqr-slow-z"]);
+        let ControllerSpec::Lqr(o) = &c.controllers[1] else {
+            panic!("{:?}", c.controllers[1]);
+        };
+        assert_eq!(o.q_diag[2], 0.01);
+        assert_eq!(c.controllers[0], ControllerSpec::Lqr(Default::default()));
+        assert_eq!(c.scenario_for(1).controller, c.controllers[1]);
+        // the options are part of the config's identity
+        let other = parse(&with_variant(GOOD).replace("0.01,", "0.02,")).unwrap();
+        assert_ne!(c.hash, other.hash);
+    }
+
+    #[test]
+    fn variant_errors_name_the_variant() {
+        let good = with_variant(GOOD);
+        let cases = [
+            // an option out of range names the variant's table
+            (
+                "q_diag = [",
+                "r_diag = [0, 1, 1, 1]\nq_diag = [",
+                "variants.lqr-slow-z.r_diag[0] = 0",
+            ),
+            // unknown option keys are parse errors naming the key
+            ("q_diag = [", "q_weights = 1\nq_diag = [", "q_weights"),
+            // a built-in name cannot be redefined
+            ("lqr-slow-z", "pid", "variants.pid = pid: is a built-in"),
+            // a variant must be flown
+            (
+                "\"lqr\", \"lqr-slow-z\"]",
+                "\"lqr\"]",
+                "is defined but not listed",
+            ),
+        ];
+        for (from, to, expect) in cases {
+            let text = good.replace(from, to);
+            let e = parse(&text).unwrap_err().to_string();
+            assert!(e.contains(expect), "{to}: {e}");
+        }
+        // names become file names
+        let text = good
+            .replace("[variants.lqr-slow-z]", "[variants.\"Slow Z\"]")
+            .replace("\"lqr-slow-z\"]", "\"Slow Z\"]");
+        let e = parse(&text).unwrap_err().to_string();
+        assert!(
+            e.contains("variants.Slow Z = Slow Z: is not a usable name"),
+            "{e}"
+        );
+        let e = parse(&GOOD.replace("\"dlqr\"]", "\"lqr-fast\"]"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("controllers[1] = lqr-fast") && e.contains("[variants]"),
+            "{e}"
+        );
     }
 
     #[test]

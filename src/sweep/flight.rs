@@ -59,7 +59,7 @@ pub fn fly(cfg: &SweepConfig, key: FlightKey, keep: bool) -> Flown {
         seed: cfg.file.seed,
         stream: key.sample * STREAMS_PER_SAMPLE,
         params: values(&s),
-        controller: cfg.controllers[key.controller].name().to_string(),
+        controller: cfg.file.controllers[key.controller].clone(),
         status: FlightStatus::Error,
         diverged_time: None,
         reason: String::new(),

@@ -53,7 +53,12 @@ pub struct RunReport {
 /// cannot be designed) and records its sampled-data check.
 pub fn designs(cfg: &SweepConfig) -> Result<Vec<ControllerDesign>, SweepError> {
     let mut out = Vec::new();
-    for (c, spec) in cfg.controllers.iter().enumerate() {
+    for (c, (spec, name)) in cfg
+        .controllers
+        .iter()
+        .zip(&cfg.file.controllers)
+        .enumerate()
+    {
         let s = cfg.scenario_for(c);
         let ctx = DesignContext {
             params: s.params,
@@ -62,8 +67,7 @@ pub fn designs(cfg: &SweepConfig) -> Result<Vec<ControllerDesign>, SweepError> {
         };
         spec.build(&ctx).map_err(|e| {
             SweepError::Input(format!(
-                "controllers[{c}] = {}: cannot be designed on the nominal parameters: {e}",
-                spec.name()
+                "controllers[{c}] = {name}: cannot be designed on the nominal parameters: {e}"
             ))
         })?;
         let (sampled_data, sampled_data_unavailable) = match sampled_data_check(&s) {
@@ -72,7 +76,7 @@ pub fn designs(cfg: &SweepConfig) -> Result<Vec<ControllerDesign>, SweepError> {
             Some(Err(e)) => (None, Some(e)),
         };
         out.push(ControllerDesign {
-            name: spec.name().to_string(),
+            name: name.clone(),
             sampled_data,
             sampled_data_unavailable,
         });
