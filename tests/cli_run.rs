@@ -157,3 +157,48 @@ fn paper_lqr_gains_at_1khz_warn_and_record_the_unstable_loop() {
     assert!(o.status.success());
     assert!(!String::from_utf8_lossy(&o.stderr).contains("warning"));
 }
+
+/// `--twin` flies the scenario again from x0 + 1e-12 m: the chaotic case-2
+/// nonlinear PID flight is flagged, the hover scenario keeps the offset at
+/// its size; without the flag metrics.json has no `sensitivity`.
+#[test]
+fn twin_flags_the_chaotic_flight_only() {
+    let metrics = |args: &[&str], tag: &str| {
+        let out = temp_dir(tag);
+        let mut a = args.to_vec();
+        a.extend(["--out", out.to_str().unwrap()]);
+        let o = quadlab(&a);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let m: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap();
+        let _ = std::fs::remove_dir_all(&out);
+        (m, String::from_utf8_lossy(&o.stdout).into_owned())
+    };
+    let (m, stdout) = metrics(
+        &[
+            "run",
+            "paper-case2",
+            "--plant",
+            "nonlinear",
+            "--controller",
+            "pid",
+            "--twin",
+        ],
+        "twin-chaotic",
+    );
+    assert_eq!(m["sensitivity"]["sensitive"], true, "{}", m["sensitivity"]);
+    assert!(m["sensitivity"]["max_deviation"].as_f64().unwrap() > 1e-3);
+    assert!(
+        stdout.contains("twin") && stdout.contains("sensitive"),
+        "{stdout}"
+    );
+
+    let (m, stdout) = metrics(&["run", "scenarios/hover.toml", "--twin"], "twin-hover");
+    let s = &m["sensitivity"];
+    assert_eq!(s["sensitive"], false, "{s}");
+    assert!(s["max_deviation"].as_f64().unwrap() < 1e-9, "{s}");
+    assert!(stdout.contains("reproducible"), "{stdout}");
+
+    let (m, _) = metrics(&["run", "scenarios/hover.toml"], "no-twin");
+    assert!(m.get("sensitivity").is_none());
+}

@@ -12,7 +12,7 @@ use quadlab::model::state::STATE_NAMES;
 use quadlab::report::atomic::write_atomic;
 use quadlab::report::run_summary::RunSummary;
 use quadlab::report::trajectory_csv;
-use quadlab::scenario::{self, Scenario};
+use quadlab::scenario::{self, Scenario, sensitivity};
 use quadlab::sim::PlantKind;
 
 /// Arguments of `quadlab run`.
@@ -29,6 +29,11 @@ pub struct RunArgs {
     /// Output folder [default: results/<scenario name>].
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Also fly the scenario from an initial x 1e-12 m further (in
+    /// parallel) and report how far the two flights drift apart: whether
+    /// the metrics survive a rounding-level change.
+    #[arg(long)]
+    pub twin: bool,
 }
 
 /// Runs the command.
@@ -45,12 +50,28 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             .validate(sc.sim.control_period)
             .map_err(CliError::input)?;
     }
-    let result = scenario::run(&sc).map_err(CliError::input)?;
+    let (result, twin) = if args.twin {
+        let (a, b) = rayon::join(
+            || scenario::run(&sc),
+            || scenario::run(&sensitivity::twin(&sc)),
+        );
+        (a, Some(b))
+    } else {
+        (scenario::run(&sc), None)
+    };
+    let result = result.map_err(CliError::input)?;
+    let sensitivity = match twin {
+        Some(b) => Some(sensitivity::compare(&result, &b.map_err(CliError::input)?)),
+        None => None,
+    };
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| Path::new("results").join(&sc.name));
-    let summary = RunSummary::new(&sc, &result);
+    let summary = RunSummary {
+        sensitivity,
+        ..RunSummary::new(&sc, &result)
+    };
     if let Some(c) = summary.sampled_data.as_ref().filter(|c| !c.stable) {
         let limit = c
             .limit
@@ -107,6 +128,20 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             ),
             _ => {}
         }
+    }
+    if let Some(t) = &summary.sensitivity {
+        println!(
+            "twin       from x0 + {:e} m: largest deviation {:.1e} in {} at {:.3} s: {}",
+            t.offset,
+            t.max_deviation,
+            t.state,
+            t.time,
+            if t.sensitive {
+                "sensitive (the metrics are not reproducible beyond about one digit)"
+            } else {
+                "reproducible"
+            }
+        );
     }
     println!(
         "wrote      {} and {}",

@@ -8,7 +8,7 @@ use crate::analysis::stability::SampledDataCheck;
 use crate::analysis::{FlightMetrics, flight_metrics};
 use crate::model::StateVec;
 use crate::model::state::STATE_NAMES;
-use crate::scenario::{Scenario, sampled_data_check};
+use crate::scenario::{Scenario, Sensitivity, sampled_data_check};
 use crate::sim::{RunStatus, SimResult};
 
 /// The machine-readable summary of a run.
@@ -45,6 +45,10 @@ pub struct RunSummary {
     pub metrics: FlightMetrics,
     /// Logged samples.
     pub samples: usize,
+    /// The flight against its twin from a rounding-level offset of the
+    /// start (`quadlab run --twin`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensitivity: Option<Sensitivity>,
 }
 
 impl RunSummary {
@@ -75,6 +79,7 @@ impl RunSummary {
                 scenario.params.hover_thrust(),
             ),
             samples: result.trajectory.len(),
+            sensitivity: None,
         }
     }
 }
