@@ -47,22 +47,14 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     if let Some(name) = &args.controller {
         sc.controller = ControllerSpec::by_name(name).map_err(CliError::input)?;
         sc.controller
-            .validate(sc.sim.control_period)
+            .validate("controller.", sc.sim.control_period)
             .map_err(CliError::input)?;
     }
-    let (result, twin) = if args.twin {
-        let (a, b) = rayon::join(
-            || scenario::run(&sc),
-            || scenario::run(&sensitivity::twin(&sc)),
-        );
-        (a, Some(b))
+    let (result, sensitivity) = if args.twin {
+        let (r, s) = sensitivity::run_with_twin(&sc).map_err(CliError::input)?;
+        (r, Some(s))
     } else {
-        (scenario::run(&sc), None)
-    };
-    let result = result.map_err(CliError::input)?;
-    let sensitivity = match twin {
-        Some(b) => Some(sensitivity::compare(&result, &b.map_err(CliError::input)?)),
-        None => None,
+        (scenario::run(&sc).map_err(CliError::input)?, None)
     };
     let out = args
         .out
@@ -131,15 +123,16 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     }
     if let Some(t) = &summary.sensitivity {
         println!(
-            "twin       from x0 + {:e} m: largest deviation {:.1e} in {} at {:.3} s: {}",
+            "twin       from x0 + {:e} m: largest deviation {:.1e} in {} at {:.3} s: {}{}",
             t.offset,
             t.max_deviation,
             t.state,
             t.time,
+            t.verdict(),
             if t.sensitive {
-                "sensitive (the metrics are not reproducible beyond about one digit)"
+                " (the metrics are not reproducible beyond about one digit)"
             } else {
-                "reproducible"
+                ""
             }
         );
     }

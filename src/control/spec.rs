@@ -88,12 +88,13 @@ impl ControllerSpec {
         }
     }
 
-    /// Checks the options without building.
-    pub fn validate(&self, control_period: f64) -> Result<(), FieldError> {
+    /// Checks the options without building (`prefix` names the table,
+    /// e.g. `controller.`).
+    pub fn validate(&self, prefix: &str, control_period: f64) -> Result<(), FieldError> {
         match self {
             Self::Hover {} => Ok(()),
-            Self::Pid(o) => o.validate("controller.", control_period),
-            Self::Lqr(o) => o.validate("controller."),
+            Self::Pid(o) => o.validate(prefix, control_period),
+            Self::Lqr(o) => o.validate(prefix),
         }
     }
 

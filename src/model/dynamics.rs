@@ -68,6 +68,18 @@ impl RigidBody {
         }
     }
 
+    /// The accelerations `ext` alone gives the airframe: `f/m + A_drag w/m`
+    /// (inertial, the wind felt through drag at zero velocity) and `τ/I`
+    /// (body). These are the external terms of the hover linearization.
+    #[inline(always)]
+    pub fn external_accelerations(&self, ext: &External) -> ([f64; 3], [f64; 3]) {
+        let (dm, ii) = (&self.drag_per_mass, &self.inv_inertia);
+        (
+            [0, 1, 2].map(|k| ext.force[k] * self.inv_mass + dm[k] * ext.wind[k]),
+            [0, 1, 2].map(|k| ext.torque[k] * ii[k]),
+        )
+    }
+
     /// Time derivative of the state under input `u` (thrust and body
     /// torques), rotor-speed sum `omega_r = ω1 − ω2 + ω3 − ω4` and external
     /// influences.

@@ -254,11 +254,10 @@ fn sensitivity_section(runs: &[PaperRun]) -> Vec<Block> {
                         s.state.to_string(),
                         format!("{:.3}", s.time),
                         if s.sensitive {
-                            "**sensitive**"
+                            format!("**{}**", s.verdict())
                         } else {
-                            "reproducible"
-                        }
-                        .to_string(),
+                            s.verdict().to_string()
+                        },
                     ]
                 })
                 .collect(),

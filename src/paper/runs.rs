@@ -10,8 +10,8 @@ use serde::Serialize;
 use crate::analysis::{FlightMetrics, flight_metrics};
 use crate::control::ControllerSpec;
 use crate::control::lqr::{LqrOptions, ReferenceLaw};
-use crate::scenario::sensitivity::{compare, twin};
-use crate::scenario::{RunError, Scenario, Sensitivity, preset, run};
+use crate::scenario::sensitivity::run_with_twin;
+use crate::scenario::{RunError, Scenario, Sensitivity, preset};
 use crate::sim::{PlantKind, SimResult};
 
 /// A controller variant of the comparison.
@@ -111,11 +111,9 @@ pub fn fly_all() -> Result<Vec<PaperRun>, RunError> {
     jobs.par_iter()
         .map(|&(case, plant, variant)| {
             let sc = scenario(case, plant, variant).expect("the paper presets exist");
-            // The flight and its twin as two rayon tasks, so the 36 flights
+            // The flight and its twin are two rayon tasks, so the 36 flights
             // balance over the threads.
-            let (result, twin) = rayon::join(|| run(&sc), || run(&twin(&sc)));
-            let result = result?;
-            let sensitivity = compare(&result, &twin?);
+            let (result, sensitivity) = run_with_twin(&sc)?;
             let metrics = flight_metrics(&result, &sc.x0, &sc.reference, sc.params.hover_thrust());
             Ok(PaperRun {
                 case,

@@ -19,6 +19,7 @@
 use serde::Serialize;
 
 use super::file::Scenario;
+use super::run::{RunError, run};
 use crate::model::state::{STATE_NAMES, idx};
 use crate::sim::SimResult;
 
@@ -47,8 +48,31 @@ pub struct Sensitivity {
     pub sensitive: bool,
 }
 
+impl Sensitivity {
+    /// `sensitive` or `reproducible`.
+    pub fn verdict(&self) -> &'static str {
+        if self.sensitive {
+            "sensitive"
+        } else {
+            "reproducible"
+        }
+    }
+}
+
+/// Flies `s` and, in parallel (two rayon tasks), its [`twin`]: the flight
+/// and its [`Sensitivity`].
+///
+/// # Errors
+/// Those of [`run`].
+pub fn run_with_twin(s: &Scenario) -> Result<(SimResult, Sensitivity), RunError> {
+    let (a, b) = rayon::join(|| run(s), || run(&twin(s)));
+    let a = a?;
+    let sensitivity = compare(&a, &b?);
+    Ok((a, sensitivity))
+}
+
 /// `s` with its initial x offset by [`TWIN_OFFSET`].
-pub fn twin(s: &Scenario) -> Scenario {
+fn twin(s: &Scenario) -> Scenario {
     let mut twin = s.clone();
     twin.x0[idx::X] += TWIN_OFFSET;
     twin
@@ -56,7 +80,7 @@ pub fn twin(s: &Scenario) -> Scenario {
 
 /// The [`Sensitivity`] of the flight `a` against `b`, the flight of its
 /// [`twin`].
-pub fn compare(a: &SimResult, b: &SimResult) -> Sensitivity {
+fn compare(a: &SimResult, b: &SimResult) -> Sensitivity {
     let (mut max_deviation, mut state, mut time) = (0.0, STATE_NAMES[0], 0.0);
     let (ta, tb) = (&a.trajectory, &b.trajectory);
     for ((t, xa), xb) in ta.t.iter().zip(&ta.x).zip(&tb.x) {
@@ -83,7 +107,7 @@ pub fn compare(a: &SimResult, b: &SimResult) -> Sensitivity {
 mod tests {
     use super::*;
     use crate::control::ControllerSpec;
-    use crate::scenario::{preset, run};
+    use crate::scenario::preset;
 
     /// A damped flight keeps the offset small; the offset itself is seen.
     #[test]
@@ -93,7 +117,8 @@ mod tests {
         s.sim.control_period = 1e-3;
         s.sim.duration = 2.0;
         s.controller = ControllerSpec::Hover {};
-        let sens = compare(&run(&s).unwrap(), &run(&twin(&s)).unwrap());
+        let (flight, sens) = run_with_twin(&s).unwrap();
+        assert_eq!(sens, compare(&flight, &run(&twin(&s)).unwrap()));
         // open loop at hover: x keeps the offset exactly (up to rounding)
         assert!((sens.max_deviation - TWIN_OFFSET).abs() < 1e-15, "{sens:?}");
         assert_eq!(sens.state, "x");

@@ -126,10 +126,8 @@ pub struct LinearPlant {
     a: ColumnSparse<12, 12>,
     b: ColumnSparse<12, 4>,
     u_hover: Input,
-    /// `1/m`, `A_drag,i/m` and `1/Ixx, 1/Iyy, 1/Izz` for the external terms.
-    inv_mass: f64,
-    drag_per_mass: [f64; 3],
-    inv_inertia: [f64; 3],
+    /// For the external terms.
+    body: RigidBody,
 }
 
 impl LinearPlant {
@@ -141,9 +139,7 @@ impl LinearPlant {
             b: ColumnSparse::new(&model.b),
             model,
             u_hover: Input::new(params.hover_thrust(), 0.0, 0.0, 0.0),
-            inv_mass: 1.0 / params.mass,
-            drag_per_mass: params.drag.map(|d| d / params.mass),
-            inv_inertia: [1.0 / params.ixx, 1.0 / params.iyy, 1.0 / params.izz],
+            body: RigidBody::new(&params),
         }
     }
 
@@ -157,12 +153,12 @@ impl Plant for LinearPlant {
     #[inline(always)]
     fn derivative(&self, x: &StateVec, u: &Input, _omega_r: f64, ext: &External) -> StateVec {
         let mut d = self.a.mul(x) + self.b.mul(&(u - self.u_hover));
-        let (dm, ii) = (&self.drag_per_mass, &self.inv_inertia);
+        let (accel, angular) = self.body.external_accelerations(ext);
         for (k, v) in [idx::VX, idx::VY, idx::VZ].into_iter().enumerate() {
-            d[v] += ext.force[k] * self.inv_mass + dm[k] * ext.wind[k];
+            d[v] += accel[k];
         }
         for (k, w) in [idx::P, idx::Q, idx::R].into_iter().enumerate() {
-            d[w] += ext.torque[k] * ii[k];
+            d[w] += angular[k];
         }
         d
     }

@@ -365,27 +365,22 @@ impl SweepConfig {
         }
         let mut controllers = Vec::with_capacity(file.controllers.len());
         for (i, name) in file.controllers.iter().enumerate() {
-            let spec = match file.variants.get(name) {
-                Some(v) => {
-                    // Its options' errors name the variant's table.
-                    v.validate(scenario.sim.control_period).map_err(|e| {
-                        let key = e.field.strip_prefix("controller.").unwrap_or(&e.field);
+            // A variant's errors name its table; a built-in's, `controller.`.
+            let (spec, prefix) = match file.variants.get(name) {
+                Some(v) => (v.clone(), format!("variants.{name}.")),
+                None => {
+                    let spec = ControllerSpec::by_name(name).map_err(|e| {
                         field(FieldError::new(
-                            format!("variants.{name}.{key}"),
+                            format!("controllers[{i}]"),
                             e.value,
-                            e.allowed,
+                            format!("{}, or a name defined under [variants]", e.allowed),
                         ))
                     })?;
-                    v.clone()
+                    (spec, "controller.".to_string())
                 }
-                None => ControllerSpec::by_name(name).map_err(|e| {
-                    field(FieldError::new(
-                        format!("controllers[{i}]"),
-                        e.value,
-                        format!("{}, or a name defined under [variants]", e.allowed),
-                    ))
-                })?,
             };
+            spec.validate(&prefix, scenario.sim.control_period)
+                .map_err(field)?;
             controllers.push(spec);
         }
         let mut identity = serde_json::to_vec(&file).map_err(|e| ConfigError::Parse {
