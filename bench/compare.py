@@ -1,7 +1,22 @@
 #!/usr/bin/env python3
-"""quadlab against SciPy / python-control, side by side (issue 6, section 2).
+"""quadlab against SciPy / python-control and against plain C, side by side.
 
-Run by hand, not by CI. It installs nothing; set up its environment once:
+Run by hand, not by CI. It installs nothing.
+
+`bench/compare.py --vs-c` (issue 15, target 1) needs only python3, cc and
+cargo (no NumPy, no SciPy): it builds bench/c/flight.c with
+`cc -O3 -march=native` (and a second time with -ffp-contract=off), writes
+the gain of `quadlab lqr --preset paper --json` and the flight to its input,
+and flies the same flight -- 0.1 x paper case 2, nonlinear (quaternion)
+plant, LQR at every step, dt = 10 us, 10 s (10^6 RK4 steps), logged at
+1 kHz -- with `quadlab run` and with the C program, interleaved
+(`--repeats` rounds of quadlab, C, C without contraction), each a whole
+process writing its log. It prints the CPU, the load, best-of and median
+wall times, the ratio quadlab / C, and the largest absolute difference of
+the 12 states at the logged samples (quadlab vs each C build). Exit status
+0 when the trajectories agree to 1e-9, 3 otherwise.
+
+Without --vs-c it compares with SciPy; set up its environment once:
 
     python3 -m venv ~/venvs/quadlab
     ~/venvs/quadlab/bin/pip install numpy scipy control
@@ -47,6 +62,7 @@ import math
 import os
 import platform
 import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -71,6 +87,7 @@ missing = []
 try:
     import numpy as np
 except ImportError:
+    np = None
     missing.append("numpy")
 try:
     import scipy
@@ -82,10 +99,7 @@ try:
     import control
 except ImportError:
     missing.append("control")
-if missing:
-    die(
-        f"this Python ({sys.executable}) lacks {', '.join(missing)};\n" + VENV_HINT
-    )
+
 
 # ---------------------------------------------------------------- the model
 # Paper Table I (src/model/params.rs defaults).
@@ -386,9 +400,22 @@ def main():
     ap.add_argument("--quadlab", help="a built quadlab binary (default: cargo build --release)")
     ap.add_argument("--no-bench", action="store_true",
                     help="skip `cargo bench` (quadlab's CARE time is then not measured)")
+    ap.add_argument("--vs-c", action="store_true",
+                    help="time `quadlab run` against bench/c/flight.c (needs only python3, cc, "
+                         "cargo; --duration defaults to 10 s)")
+    ap.add_argument("--cc", default=os.environ.get("CC", "cc"),
+                    help="C compiler for --vs-c [$CC or cc]")
     args = ap.parse_args()
+    if args.vs_c and "--duration" not in sys.argv[1:]:
+        args.duration = 10.0
     if args.dt <= 0 or args.duration <= 0 or args.repeats < 1:
         die("--dt and --duration must be > 0 and --repeats >= 1")
+    if args.vs_c:
+        return vs_c(args)
+    if missing:
+        die(
+            f"this Python ({sys.executable}) lacks {', '.join(missing)};\n" + VENV_HINT
+        )
     steps = round(args.duration / args.dt)
     log_every = max(1, round(1e-3 / args.dt))
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -508,6 +535,136 @@ def main():
     w(f"  final state (quadlab): z = {x_ql[-1, Z]:.6f} m, phi = {x_ql[-1, PHI]:.2e} rad, "
       f"theta = {x_ql[-1, THETA]:.2e} rad")
     return 0 if d_np <= 1e-6 else 3
+
+
+# ---------------------------------------------------------------- against C
+def wall_and_cpu(cmd, cwd, what):
+    """Wall time and CPU time (user + system, from the children's rusage) of
+    one run of `cmd`."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    run(cmd, cwd, what)
+    t1 = time.perf_counter()
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return t1 - t0, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+
+
+def median(xs):
+    ys = sorted(xs)
+    n = len(ys)
+    return ys[n // 2] if n % 2 else 0.5 * (ys[n // 2 - 1] + ys[n // 2])
+
+
+def read_csv_states(path):
+    """t and the 12 states of a quadlab trajectory.csv, as lists of floats."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    names = [h.split(" [")[0] for h in rows[0]]
+    cols = [names.index(n) for n in ["t", "x", "y", "z", "phi", "theta", "psi",
+                                     "vx", "vy", "vz", "p", "q", "r"]]
+    return [[float(row[c]) for c in cols] for row in rows[1:]]
+
+
+def read_c_states(path):
+    with open(path) as f:
+        return [[float(v) for v in line.split()] for line in f]
+
+
+def max_abs_diff(a, b):
+    """Largest |a - b| over the 12 states of two logs (same times required)."""
+    if len(a) != len(b):
+        die(f"the logs hold {len(a)} and {len(b)} samples", 1)
+    worst = (0.0, 0.0, "x")
+    names = ["x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "p", "q", "r"]
+    for ra, rb in zip(a, b):
+        if abs(ra[0] - rb[0]) > 1e-12:
+            die(f"sample times differ: {ra[0]} vs {rb[0]}", 1)
+        for j in range(1, 13):
+            d = abs(ra[j] - rb[j])
+            if d > worst[0]:
+                worst = (d, ra[0], names[j - 1])
+    return worst
+
+
+def vs_c(args):
+    steps = round(args.duration / args.dt)
+    log_every = max(1, round(1e-3 / args.dt))
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    src = os.path.join(root, "bench", "c", "flight.c")
+    if not os.path.exists(src):
+        die(f"{src} is missing; keep this script in bench/")
+    if shutil.which(args.cc) is None:
+        die(f"--cc {args.cc}: not on PATH (install gcc, or pass --cc)")
+    load0 = os.getloadavg()
+    exe = quadlab_binary(root, args.quadlab)
+    x0 = [v * args.scale for v in CASE2_X0]
+    # The reference of x, y and psi is where the flight starts (a scenario's
+    # unset channels hold the initial state); z steps to Z_REF.
+    xref = [0.0] * 12
+    xref[X], xref[Y], xref[Z], xref[PSI] = x0[X], x0[Y], Z_REF, x0[PSI]
+    gain = json.loads(run([exe, "lqr", "--preset", "paper", "--json"], root, "quadlab lqr"))["K"]
+    with tempfile.TemporaryDirectory(prefix="quadlab-vs-c-") as tmp:
+        builds = {}
+        for name, extra in (("C", []), ("C no-contract", ["-ffp-contract=off"])):
+            out = os.path.join(tmp, f"flight{len(builds)}")
+            cmd = [args.cc, "-O3", "-march=native", *extra, "-o", out, src, "-lm"]
+            run(cmd, root, " ".join(cmd))
+            builds[name] = (out, " ".join(["cc", *cmd[1:-4], "flight.c -lm"]), out + ".log")
+        inp = os.path.join(tmp, "flight.in")
+        with open(inp, "w") as f:
+            f.write(f"{args.dt!r} {steps} {log_every}\n")
+            f.write(" ".join(repr(v) for v in x0) + "\n")
+            f.write(" ".join(repr(v) for v in xref) + "\n")
+            for row in gain:
+                f.write(" ".join(repr(float(v)) for v in row) + "\n")
+        toml = os.path.join(tmp, "flight.toml")
+        with open(toml, "w") as f:
+            f.write(SCENARIO.format(dt=args.dt, duration=args.duration, log_every=log_every,
+                                    x0=", ".join(repr(float(v)) for v in x0), zref=Z_REF))
+        ql_cmd = [exe, "run", toml, "--out", os.path.join(tmp, "out")]
+        times = {name: ([], []) for name in ["quadlab run", *builds]}
+
+        def fly(name, cmd):
+            wall, cpu = wall_and_cpu(cmd, root, name)
+            times[name][0].append(wall)
+            times[name][1].append(cpu)
+
+        print(f"flying {args.repeats} interleaved rounds ...", file=sys.stderr)
+        for _ in range(args.repeats):
+            fly("quadlab run", ql_cmd)
+            for name, (path, _, log) in builds.items():
+                fly(name, [path, inp, log])
+        load1 = os.getloadavg()
+        ql = read_csv_states(os.path.join(tmp, "out", "trajectory.csv"))
+        diffs = {name: max_abs_diff(ql, read_c_states(log))
+                 for name, (_, _, log) in builds.items()}
+
+    w = print
+    cc_version = run([args.cc, "--version"], root, "cc --version").splitlines()[0]
+    w(f"bench/compare.py --vs-c, {datetime.date.today().isoformat()}, {cpu_name()}, "
+      f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} -> {load1[0]:.2f}")
+    w(f"quadlab {exe}; {cc_version}")
+    w(f"Flight: {args.scale:g} x paper case 2, z_ref {Z_REF} m, LQR at every step, nonlinear "
+      f"(quaternion) plant, {args.duration:g} s at dt = {args.dt:g} s ({steps} RK4 steps), "
+      f"{len(ql)} samples logged")
+    for name, (_, cmd, _) in builds.items():
+        w(f"{name}: {cmd}")
+    w(f"  {'whole process, log written':<27} {'wall best':>9} {'median':>9} {'cpu best':>9} "
+      f"{'median':>9}   quadlab / it: wall best, median; cpu best, median")
+    ql_t = times["quadlab run"]
+    for name, (walls, cpus) in times.items():
+        ratios = "" if name == "quadlab run" else (
+            f"   {min(ql_t[0]) / min(walls):.2f}, {median(ql_t[0]) / median(walls):.2f}; "
+            f"{min(ql_t[1]) / min(cpus):.2f}, {median(ql_t[1]) / median(cpus):.2f}")
+        w(f"  {name:<27} {fmt_t(min(walls)):>9} {fmt_t(median(walls)):>9} "
+          f"{fmt_t(min(cpus)):>9} {fmt_t(median(cpus)):>9}{ratios}")
+    w(f"  ({args.repeats} interleaved rounds; quadlab run also writes trajectory.csv with 25 "
+      f"columns and metrics.json)")
+    ok = True
+    for name, (d, t, state) in diffs.items():
+        w(f"  max |x_quadlab - x_{name}| = {d:.1e} (at t = {t:g} s, {state})")
+        ok &= d <= 1e-9
+    return 0 if ok else 3
 
 
 if __name__ == "__main__":
