@@ -324,7 +324,7 @@ impl Environment {
 impl Disturbance for Environment {
     /// A kick acts on the plant steps whose midpoint lies in its window, so
     /// its impulse is `force · duration` to within round-off of the times.
-    #[inline]
+    #[inline(always)]
     fn at(&mut self, t: f64, dt: f64) -> External {
         let mut e = External {
             wind: self.wind,

@@ -130,13 +130,17 @@ impl Actuator {
     /// actuator then keeps its previous command and the name of the first
     /// non-finite quantity is returned, so nothing non-finite is ever
     /// applied or logged.
+    #[inline(always)]
     pub fn try_command(&mut self, t: f64, u: &Input, settle: bool) -> Result<bool, String> {
         let next = self.mixer.allocate(u, self.limits);
-        if let Some(i) = (0..4).find(|&i| !next.applied[i].is_finite()) {
-            return Err(format!("applied wrench {}", INPUT_NAMES[i]));
-        }
-        if let Some(i) = (0..4).find(|&i| !next.omega[i].is_finite()) {
-            return Err(format!("rotor speed omega{}", i + 1));
+        // One branch-free pass for the usual case, then name the culprit.
+        let finite = next
+            .applied
+            .iter()
+            .chain(&next.omega)
+            .fold(true, |ok, v| ok & v.is_finite());
+        if !finite {
+            return Err(nonfinite_allocation(&next));
         }
         self.omega0 = if settle {
             next.omega
@@ -161,6 +165,7 @@ impl Actuator {
     /// Adds the last command `u` (given to [`Actuator::command`]) to `d`.
     /// Without limits the command's speeds are already the unclamped ones;
     /// with limits they are allocated again without them.
+    #[inline(always)]
     pub fn record_demand(&self, u: &Input, d: &mut Demand) {
         let omega = if self.limits.is_some() {
             self.mixer.allocate(u, None).omega
@@ -219,6 +224,19 @@ impl Actuator {
             let w = self.command.omega;
             (self.command.applied, w[0] - w[1] + w[2] - w[3])
         })
+    }
+}
+
+/// The first non-finite quantity of an allocation that has one.
+#[cold]
+#[inline(never)]
+fn nonfinite_allocation(a: &Allocation) -> String {
+    match (0..4).find(|&i| !a.applied[i].is_finite()) {
+        Some(i) => format!("applied wrench {}", INPUT_NAMES[i]),
+        None => {
+            let i = (0..4).find(|&i| !a.omega[i].is_finite()).unwrap_or(0);
+            format!("rotor speed omega{}", i + 1)
+        }
     }
 }
 

@@ -85,15 +85,29 @@ impl Mixer {
 
     /// Allocates `u` to the rotors. With `limits = Some((ω_min, ω_max))` the
     /// request is desaturated in the documented priority order.
+    ///
+    /// Without limits this is four square roots, inlined into the control
+    /// update (a flight at a 10 µs control period calls it every step); the
+    /// desaturation is a call of its own.
+    #[inline]
     pub fn allocate(&self, u: &Input, limits: Option<(f64, f64)>) -> Allocation {
+        match limits {
+            None => {
+                let (s, a, b, c) = self.normalized(u);
+                Allocation {
+                    omega: squares(s, a, b, c).map(|v| v.abs().sqrt().copysign(v)),
+                    applied: *u,
+                    clamped: false,
+                }
+            }
+            Some(limits) => self.allocate_limited(u, limits),
+        }
+    }
+
+    /// [`Mixer::allocate`] with rotor-speed limits `(ω_min, ω_max)`.
+    #[inline(never)]
+    fn allocate_limited(&self, u: &Input, (wmin, wmax): (f64, f64)) -> Allocation {
         let (s, mut a, mut b, mut c) = self.normalized(u);
-        let Some((wmin, wmax)) = limits else {
-            return Allocation {
-                omega: squares(s, a, b, c).map(|v| v.abs().sqrt().copysign(v)),
-                applied: *u,
-                clamped: false,
-            };
-        };
         let (lo, hi) = (wmin * wmin, wmax * wmax);
         let sq = squares;
         let fits = |v: &[f64; 4]| v.iter().all(|x| *x >= lo - 1e-12 && *x <= hi + 1e-12);
@@ -124,6 +138,7 @@ impl Mixer {
         }
     }
 
+    #[inline(always)]
     fn normalized(&self, u: &Input) -> (f64, f64, f64, f64) {
         let k = &self.inv;
         (u[0] * k[0], u[1] * k[1], u[2] * k[2], u[3] * k[3])
@@ -131,7 +146,7 @@ impl Mixer {
 }
 
 /// `s_i = S/4 + ca·a + cb·b + cc·c` for the four rotors.
-#[inline]
+#[inline(always)]
 fn squares(s: f64, a: f64, b: f64, c: f64) -> [f64; 4] {
     COEF.map(|k| s / 4.0 + k[0] * a + k[1] * b + k[2] * c)
 }

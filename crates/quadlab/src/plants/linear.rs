@@ -7,36 +7,40 @@ use crate::model::state::idx;
 use crate::model::{External, Input, LinearModel, QuadParams, RigidBody, StateVec};
 use crate::sim::Plant;
 
-/// The nonzero columns of a fixed-size matrix, for a product `M v` that
-/// skips the columns that are entirely zero.
+/// The nonzero entries of a fixed-size matrix, for a product `M v` that
+/// skips the exact zeros.
 ///
-/// The product sums `M[:, j] v_j` over the kept columns in ascending `j`,
-/// the order of nalgebra's dense product, and the skipped terms are exact
-/// zeros, so for finite `v` the result is the same to the bit. Each column
-/// is a fixed-size vector, so the sum stays in registers (no per-entry
-/// read-modify-write of the output).
+/// Row i of the product sums `M[i, j] v_j` over its nonzero entries in
+/// ascending `j`, starting from +0: the order of nalgebra's dense product
+/// (which adds the columns `M[:, j] v_j` in ascending `j`). A skipped term
+/// `0 · v_j` is ±0 for finite `v_j`, and adding ±0 never changes a partial
+/// sum that starts at +0 (it is either nonzero or +0: round-to-nearest only
+/// gives −0 from −0 + −0), so for finite `v` the result is the same to the
+/// bit. The hover linearization has about one entry per row (ten in A's
+/// 144, four in B's 48), so a derivative costs a dozen multiply-adds
+/// instead of the 150-odd of its nonzero columns.
 #[derive(Debug, Clone)]
-struct ColumnSparse<const R: usize, const C: usize> {
-    /// `(j, M[:, j])` of every column with a nonzero entry, in order.
-    columns: Vec<(usize, SVector<f64, R>)>,
+struct Sparse<const R: usize, const C: usize> {
+    /// `(i, j, M[i, j])` of every nonzero entry, by row, then column.
+    entries: Vec<(usize, usize, f64)>,
 }
 
-impl<const R: usize, const C: usize> ColumnSparse<R, C> {
-    /// The nonzero columns of `m`.
+impl<const R: usize, const C: usize> Sparse<R, C> {
+    /// The nonzero entries of `m`.
     fn new(m: &SMatrix<f64, R, C>) -> Self {
-        let columns = (0..C)
-            .filter(|&j| m.column(j).iter().any(|a| *a != 0.0))
-            .map(|j| (j, m.column(j).into_owned()))
+        let entries = (0..R)
+            .flat_map(|i| (0..C).map(move |j| (i, j, m[(i, j)])))
+            .filter(|&(_, _, a)| a != 0.0)
             .collect();
-        Self { columns }
+        Self { entries }
     }
 
     /// `M v`.
     #[inline]
     fn mul(&self, v: &SVector<f64, C>) -> SVector<f64, R> {
         let mut out = SVector::<f64, R>::zeros();
-        for (j, col) in &self.columns {
-            out += col * v[*j];
+        for &(i, j, a) in &self.entries {
+            out[i] += a * v[j];
         }
         out
     }
@@ -47,13 +51,14 @@ impl<const R: usize, const C: usize> ColumnSparse<R, C> {
 /// on both plants. External forces enter as `f/m`, torques as `τ/I`, wind
 /// through the drag terms `A_drag·w/m`.
 ///
-/// A is sparse (8 of 12 columns nonzero about hover), so the products run
-/// over the nonzero columns only, found once when the plant is built.
+/// A and B are sparse (about one entry per row about hover), so the
+/// products run over their nonzero entries only, found once when the plant
+/// is built.
 #[derive(Debug, Clone)]
 pub struct LinearPlant {
     model: LinearModel,
-    a: ColumnSparse<12, 12>,
-    b: ColumnSparse<12, 4>,
+    a: Sparse<12, 12>,
+    b: Sparse<12, 4>,
     u_hover: Input,
     /// For the external terms.
     body: RigidBody,
@@ -64,8 +69,8 @@ impl LinearPlant {
     pub fn new(params: QuadParams, psi0: f64) -> Self {
         let model = hover_linearization(&params, psi0);
         Self {
-            a: ColumnSparse::new(&model.a),
-            b: ColumnSparse::new(&model.b),
+            a: Sparse::new(&model.a),
+            b: Sparse::new(&model.b),
             model,
             u_hover: Input::new(params.hover_thrust(), 0.0, 0.0, 0.0),
             body: RigidBody::new(&params),

@@ -24,6 +24,7 @@
 
 use nalgebra::SVector;
 
+use crate::model::atan2::atan2;
 use crate::model::state::idx;
 use crate::model::{External, Input, QuadParams, RigidBody, StateVec};
 use crate::sim::Plant;
@@ -57,6 +58,7 @@ pub fn quaternion_from_euler(phi: f64, theta: f64, psi: f64) -> [f64; 4] {
 }
 
 /// The rotation matrix (body to inertial) of a unit quaternion, row-major.
+#[inline(always)]
 pub fn rotation_matrix(q: [f64; 4]) -> [[f64; 3]; 3] {
     let [w, x, y, z] = q;
     [
@@ -79,13 +81,16 @@ pub fn rotation_matrix(q: [f64; 4]) -> [[f64; 3]; 3] {
 }
 
 /// ZYX Euler angles `(φ, θ, ψ)` of a unit quaternion, φ and ψ in
-/// (−π, π], θ in [−π/2, π/2].
+/// (−π, π], θ in [−π/2, π/2]. The `atan2`s are `libm`'s, inlined
+/// ([`crate::model::atan2`]); the square root is IEEE's, correctly rounded
+/// (the same bits as `libm::sqrt`).
+#[inline(always)]
 pub fn euler_from_quaternion(q: [f64; 4]) -> (f64, f64, f64) {
     let r = rotation_matrix(q);
     (
-        libm::atan2(r[2][1], r[2][2]),
-        libm::atan2(-r[2][0], libm::sqrt(r[0][0] * r[0][0] + r[1][0] * r[1][0])),
-        libm::atan2(r[1][0], r[0][0]),
+        atan2(r[2][1], r[2][2]),
+        atan2(-r[2][0], (r[0][0] * r[0][0] + r[1][0] * r[1][0]).sqrt()),
+        atan2(r[1][0], r[0][0]),
     )
 }
 
@@ -119,7 +124,7 @@ impl Plant<13> for QuaternionPlant {
         s
     }
 
-    #[inline]
+    #[inline(always)]
     fn view(&self, s: &QuatState) -> StateVec {
         let q = [0, 1, 2, 3].map(|k| s[qidx::QUAT + k]);
         let (phi, theta, psi) = euler_from_quaternion(q);
@@ -175,7 +180,7 @@ impl Plant<13> for QuaternionPlant {
         let n = (0..4)
             .map(|k| s[qidx::QUAT + k] * s[qidx::QUAT + k])
             .sum::<f64>();
-        let inv = 1.0 / libm::sqrt(n);
+        let inv = 1.0 / n.sqrt();
         for k in 0..4 {
             s[qidx::QUAT + k] *= inv;
         }

@@ -27,7 +27,9 @@ use crate::analysis::stability::{
     SampledDataCheck, StabilityError, sampled_data_check_12, sampled_spectral_radius,
     spec_sampled_data_check, spec_spectral_radius,
 };
-use crate::controllers::lqr::{Gain, LqrOptions, QOrder, design, paper_printed_gain};
+use crate::controllers::lqr::{
+    Gain, LqrDesignResult, LqrOptions, QOrder, design, paper_printed_gain,
+};
 use crate::controllers::{ControllerSpec, DesignContext};
 use crate::model::{QuadParams, hover_linearization};
 use crate::scenario::presets::PAPER_DT;
@@ -110,39 +112,27 @@ fn feedback<T>(v: Option<T>) -> Result<T, StudyError> {
 }
 
 /// Flies the whole reproduction and checks every claim.
+///
+/// The flights (the matrix and the Euler-angle case 2, one pool of rayon
+/// tasks) run beside the designs, the sampled-data checks and the margins,
+/// so no thread waits at a barrier between them; every part is a
+/// deterministic function of the parameters, so the study is the same
+/// whatever the scheduling.
 pub fn run() -> Result<PaperStudy, StudyError> {
     let params = QuadParams::default();
-    let runs = fly_all()?;
-    let euler_case2 = fly_euler_case2()?;
-    let k_a = design(&params, &LqrOptions::default(), PAPER_DT)?;
-    let k_b = design(
-        &params,
-        &LqrOptions {
-            q_order: QOrder::Eq13,
-            ..LqrOptions::default()
-        },
-        PAPER_DT,
-    )?;
+    let ((runs, euler_case2), analyses) = rayon::join(
+        || rayon::join(fly_all, fly_euler_case2),
+        || analyses(&params),
+    );
+    let (runs, euler_case2) = (runs?, euler_case2?);
+    let Analyses {
+        k_a,
+        k_b,
+        sampled,
+        margins,
+    } = analyses?;
     let ops_per_update = OpsPerUpdate::paper();
     let claims = claims::check_claims(&runs, &ops_per_update);
-    let lin = hover_linearization(&params, 0.0);
-    let sampled = SampledData {
-        lqr: sampled_data_check_12(&lin.a, &lin.b, &k_a.k, PAPER_DT)?,
-        pid: {
-            let (spec, ctx) = pid_at(&params, PAPER_DT);
-            feedback(spec_sampled_data_check(&spec, &ctx)?)?
-        },
-        lqr_rho_at_1khz: sampled_spectral_radius(
-            &to_dyn(&lin.a),
-            &to_dyn(&lin.b),
-            &to_dyn(&k_a.k),
-            1e-3,
-        )?,
-        pid_rho_at_1khz: {
-            let (spec, ctx) = pid_at(&params, 1e-3);
-            feedback(spec_spectral_radius(&spec, &ctx, 1e-3)?)?
-        },
-    };
     Ok(PaperStudy {
         params,
         runs,
@@ -157,6 +147,53 @@ pub fn run() -> Result<PaperStudy, StudyError> {
         sampled,
         ops_per_update,
         euler_case2,
-        margins: margins::paper_margins(&params, PAPER_DT)?,
+        margins,
+    })
+}
+
+/// What the study computes beside its flights.
+struct Analyses {
+    /// The LQR with Q in the paper's A-matrix order.
+    k_a: LqrDesignResult,
+    /// The LQR with Q in eq. (13) order.
+    k_b: LqrDesignResult,
+    sampled: SampledData,
+    margins: margins::PaperMargins,
+}
+
+/// The two LQR designs, the sampled-data checks and the margins.
+fn analyses(params: &QuadParams) -> Result<Analyses, StudyError> {
+    let k_a = design(params, &LqrOptions::default(), PAPER_DT)?;
+    let k_b = design(
+        params,
+        &LqrOptions {
+            q_order: QOrder::Eq13,
+            ..LqrOptions::default()
+        },
+        PAPER_DT,
+    )?;
+    let lin = hover_linearization(params, 0.0);
+    let sampled = SampledData {
+        lqr: sampled_data_check_12(&lin.a, &lin.b, &k_a.k, PAPER_DT)?,
+        pid: {
+            let (spec, ctx) = pid_at(params, PAPER_DT);
+            feedback(spec_sampled_data_check(&spec, &ctx)?)?
+        },
+        lqr_rho_at_1khz: sampled_spectral_radius(
+            &to_dyn(&lin.a),
+            &to_dyn(&lin.b),
+            &to_dyn(&k_a.k),
+            1e-3,
+        )?,
+        pid_rho_at_1khz: {
+            let (spec, ctx) = pid_at(params, 1e-3);
+            feedback(spec_spectral_radius(&spec, &ctx, 1e-3)?)?
+        },
+    };
+    Ok(Analyses {
+        margins: margins::paper_margins(params, PAPER_DT)?,
+        k_a,
+        k_b,
+        sampled,
     })
 }

@@ -1,0 +1,192 @@
+//! The two-argument arctangent of the attitude view: `libm::atan2` with
+//! its common case inlined, the same bits for every input.
+//!
+//! The quaternion plant's 12-state view takes three `atan2`s per plant step
+//! (`plants/quaternion.rs`), the largest single cost of a nonlinear flight
+//! after the RK4 stages. `libm::atan2` (the Rust project's port of FreeBSD
+//! msun `e_atan2.c` and `s_atan.c`, Sun Microsystems 1993; error < 1 ulp)
+//! is an out-of-line call that itself calls `atan`; the angles of a flight
+//! are almost always finite, non-zero and of comparable magnitude, where it
+//! reduces to `±atan(|y/x|)` or `±(π − (atan(|y/x|) − π_lo))`. [`atan2`]
+//! evaluates that case inline, with msun's range reduction and polynomial
+//! in the same order of operations, so the compiler interleaves the three
+//! angles; every other input (zeros, infinities, NaN, `x = 1`, a ratio
+//! beyond 2^±64, an `atan` argument beyond 2^66) goes to `libm::atan2`
+//! itself. Same bits as `libm::atan2` everywhere (tests below), so flights
+//! are unchanged to the bit.
+
+/// `atan(0.5)`, `atan(1)`, `atan(1.5)`, `atan(∞)`: high parts (msun `atanhi`).
+const ATANHI: [f64; 4] = [
+    f64::from_bits(0x3FDD_AC67_0561_BB4F),
+    f64::from_bits(0x3FE9_21FB_5444_2D18),
+    f64::from_bits(0x3FEF_730B_D281_F69B),
+    f64::from_bits(0x3FF9_21FB_5444_2D18),
+];
+/// Their low parts (msun `atanlo`).
+const ATANLO: [f64; 4] = [
+    f64::from_bits(0x3C7A_2B7F_222F_65E2),
+    f64::from_bits(0x3C81_A626_3314_5C07),
+    f64::from_bits(0x3C70_0788_7AF0_CBBD),
+    f64::from_bits(0x3C91_A626_3314_5C07),
+];
+/// msun `aT`: the odd minimax polynomial of `atan` on [0, 7/16].
+const AT: [f64; 11] = [
+    f64::from_bits(0x3FD5_5555_5555_550D),
+    f64::from_bits(0xBFC9_9999_9998_EBC4),
+    f64::from_bits(0x3FC2_4924_9200_83FF),
+    f64::from_bits(0xBFBC_71C6_FE23_1671),
+    f64::from_bits(0x3FB7_45CD_C54C_206E),
+    f64::from_bits(0xBFB3_B0F2_AF74_9A6D),
+    f64::from_bits(0x3FB1_0D66_A0D0_3D51),
+    f64::from_bits(0xBFAD_DE2D_52DE_FD9A),
+    f64::from_bits(0x3FA9_7B4B_2476_0DEB),
+    f64::from_bits(0xBFA2_B444_2C6A_6C2F),
+    f64::from_bits(0x3F90_AD3A_E322_DA11),
+];
+/// π and its low part (msun `pi`, `pi_lo`).
+const PI: f64 = f64::from_bits(0x4009_21FB_5444_2D18);
+const PI_LO: f64 = f64::from_bits(0x3CA1_A626_3314_5C07);
+
+/// High word of 2^66: msun's `atan` returns ±π/2 from there on.
+const ATAN_HUGE_HIGH: u32 = 0x4410_0000;
+/// The difference of high words (exponents) beyond which |y/x| > 2^64 or
+/// < 2^-64, msun's special cases.
+const RATIO_EXP_HIGH: u32 = 64 << 20;
+
+/// `atan2(y, x)`, the same bits as `libm::atan2(y, x)`.
+#[inline(always)]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    let (xb, yb) = (x.to_bits(), y.to_bits());
+    let ix = (xb >> 32) as u32 & 0x7fff_ffff;
+    let iy = (yb >> 32) as u32 & 0x7fff_ffff;
+    // Finite and non-zero high words (subnormals, whose high word can be
+    // zero, go the slow way), ratio within 2^±64, and not x = 1.
+    let usual = ix.wrapping_sub(0x0010_0000) < 0x7fe0_0000
+        && iy.wrapping_sub(0x0010_0000) < 0x7fe0_0000
+        && ix.wrapping_add(RATIO_EXP_HIGH) >= iy
+        && iy.wrapping_add(RATIO_EXP_HIGH) >= ix
+        && xb != 1.0f64.to_bits();
+    if !usual {
+        return libm::atan2(y, x);
+    }
+    let Some(z) = atan_nonnegative((y / x).abs()) else {
+        return libm::atan2(y, x);
+    };
+    match (y.is_sign_negative(), x.is_sign_negative()) {
+        (false, false) => z,
+        (true, false) => -z,
+        (false, true) => PI - (z - PI_LO),
+        (true, true) => (z - PI_LO) - PI,
+    }
+}
+
+/// msun `atan(a)` for finite `a ≥ 0` below 2^66 (`None` beyond, where
+/// `libm` takes another branch).
+#[inline(always)]
+fn atan_nonnegative(a: f64) -> Option<f64> {
+    let ia = (a.to_bits() >> 32) as u32;
+    if ia >= ATAN_HUGE_HIGH {
+        return None;
+    }
+    let (t, id) = if ia < 0x3fdc_0000 {
+        // |a| < 7/16
+        if ia < 0x3e40_0000 {
+            // |a| < 2^-27: atan(a) = a (libm only raises underflow)
+            return Some(a);
+        }
+        (a, None)
+    } else if ia < 0x3fe6_0000 {
+        // 7/16 <= a < 11/16
+        ((2. * a - 1.) / (2. + a), Some(0))
+    } else if ia < 0x3ff3_0000 {
+        // 11/16 <= a < 19/16
+        ((a - 1.) / (a + 1.), Some(1))
+    } else if ia < 0x4003_8000 {
+        // 19/16 <= a < 39/16
+        ((a - 1.5) / (1. + 1.5 * a), Some(2))
+    } else {
+        (-1. / a, Some(3))
+    };
+    let z = t * t;
+    let w = z * z;
+    let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
+    let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
+    Some(match id {
+        None => t - t * (s1 + s2),
+        Some(i) => ATANHI[i] - ((t * (s1 + s2) - ATANLO[i]) - t),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn same_bits(y: f64, x: f64) {
+        let (a, b) = (atan2(y, x), libm::atan2(y, x));
+        assert!(
+            a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+            "atan2({y:e}, {x:e}) = {a:e}, libm {b:e}"
+        );
+    }
+
+    /// Every pair of edge values: zeros, subnormals, the branch points of
+    /// msun's `atan` and of the ratio tests, 1, huge, infinities, NaN.
+    #[test]
+    fn same_bits_as_libm_at_the_edges() {
+        let mut edges = vec![
+            0.0,
+            5e-324,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE * 0.5,
+            1.0,
+            f64::from_bits(1.0f64.to_bits() + 1),
+            f64::from_bits(1.0f64.to_bits() - 1),
+            2.0,
+            0.5,
+            1e-20,
+            1e20,
+            2f64.powi(64),
+            2f64.powi(-64),
+            2f64.powi(66),
+            1e300,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for high in [0x3e40_0000u64, 0x3fdc_0000, 0x3fe6_0000, 0x3ff3_0000, 0x4003_8000] {
+            for d in [-1i64, 0, 1] {
+                edges.push(f64::from_bits(((high << 32) as i64 + d) as u64));
+            }
+        }
+        let both: Vec<f64> = edges.iter().flat_map(|&v| [v, -v]).collect();
+        for &y in &both {
+            for &x in &both {
+                same_bits(y, x);
+            }
+        }
+    }
+
+    /// Random bit patterns (every exponent, both signs) and the arguments
+    /// an attitude view takes: rotation-matrix entries of random unit
+    /// quaternions, including near gimbal lock.
+    #[test]
+    fn same_bits_as_libm_everywhere() {
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..400_000 {
+            same_bits(f64::from_bits(next()), f64::from_bits(next()));
+            let (a, b) = (
+                (next() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0,
+                (next() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0,
+            );
+            same_bits(a, b);
+            same_bits(a, b * 1e-9);
+            same_bits(1.0 - 2.0 * a * a, 2.0 * a * b);
+        }
+    }
+}
