@@ -1,6 +1,8 @@
 //! The trajectory CSV: one row per logged sample, units in the header
 //! (`t [s]`, `x [m]`, …, `x_ref [m]`, …, `u1 [N]`, …, `omega1 [rad/s]`).
 
+use rayon::prelude::*;
+
 use crate::model::state::{INPUT_NAMES, INPUT_UNITS, STATE_NAMES, STATE_UNITS};
 use crate::sim::Trajectory;
 use crate::sim::reference::REFERENCE_CHANNELS;
@@ -48,19 +50,38 @@ pub fn to_csv_every(traj: &Trajectory, every: usize) -> Result<Vec<u8>, csv::Err
     let mut w = csv::Writer::from_writer(Vec::with_capacity(rows * 400 + 512));
     w.write_record(header())?;
     let mut out = w.into_inner().map_err(|e| e.into_error())?;
-    let mut buf = ryu::Buffer::new();
     let last = traj.len().saturating_sub(1);
-    for k in (0..traj.len()).filter(|k| k % every == 0 || *k == last) {
-        for (j, v) in row(traj, k).enumerate() {
-            if j > 0 {
-                out.push(b',');
+    // Blocks of logged samples are formatted in parallel (rayon) and
+    // joined in order: the same bytes as one pass, in a fraction of the
+    // wall time of a long log (formatting is most of writing a flight).
+    let block = SAMPLES_PER_TASK * every;
+    let blocks: Vec<Vec<u8>> = (0..traj.len().div_ceil(block))
+        .into_par_iter()
+        .map(|b| {
+            let (lo, hi) = (b * block, ((b + 1) * block).min(traj.len()));
+            let mut text = Vec::with_capacity((hi - lo).div_ceil(every) * 400 + 400);
+            let mut buf = ryu::Buffer::new();
+            for k in (lo..hi).filter(|k| k % every == 0 || *k == last) {
+                for (j, v) in row(traj, k).enumerate() {
+                    if j > 0 {
+                        text.push(b',');
+                    }
+                    push_f64(&mut text, v, &mut buf);
+                }
+                text.push(b'\n');
             }
-            push_f64(&mut out, v, &mut buf);
-        }
-        out.push(b'\n');
+            text
+        })
+        .collect();
+    for text in blocks {
+        out.extend_from_slice(&text);
     }
     Ok(out)
 }
+
+/// Logged samples per formatting task of [`to_csv_every`] (about 1 MB of
+/// text at every = 1).
+const SAMPLES_PER_TASK: usize = 4096;
 
 /// The values of logged sample `k`, in [`header`] order: what row `k` of
 /// the CSV holds (the Python `quadlab.simulate` builds its arrays from it).
@@ -262,5 +283,29 @@ mod tests {
             .collect();
         assert_eq!(times, ["0", "4", "8", "9"]);
         assert_eq!(to_csv_every(&t, 1).unwrap(), to_csv(&t).unwrap());
+    }
+
+    /// A log of several formatting blocks, kept at a rate that does not
+    /// divide the block: the rows are those of a plain loop over the kept
+    /// samples, in order, with the last sample once.
+    #[test]
+    fn blocks_join_into_the_rows_in_order() {
+        let mut t = Trajectory::default();
+        let n = 3 * SAMPLES_PER_TASK + 17;
+        for k in 0..n {
+            let f = k as f64;
+            let x = StateVec::from_fn(|i, _| (f * 0.37 + i as f64).sin() * 10f64.powi(i as i32 - 6));
+            t.push(f * 1e-3, &x, &StateVec::zeros(), &Input::repeat(f), [f; 4]);
+        }
+        for every in [1, 3, 7] {
+            let text = String::from_utf8(to_csv_every(&t, every).unwrap()).unwrap();
+            let mut expect = header().join(",") + "\n";
+            let kept = (0..n).filter(|k| k % every == 0 || *k == n - 1);
+            for k in kept {
+                let cells: Vec<String> = row(&t, k).map(|v| v.to_string()).collect();
+                expect += &(cells.join(",") + "\n");
+            }
+            assert_eq!(text, expect, "every = {every}");
+        }
     }
 }
