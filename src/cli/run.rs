@@ -54,16 +54,26 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         .clone()
         .unwrap_or_else(|| Path::new("results").join(&sc.name));
     super::prepare_out("--out", &out)?;
-    let (result, sensitivity) = if args.twin {
-        let (r, s) = twin::run_with_twin(&sc).map_err(CliError::input)?;
-        (r, Some(s))
-    } else {
-        (flight::run(&sc).map_err(CliError::input)?, None)
-    };
-    let summary = RunSummary {
-        sensitivity,
-        ..RunSummary::new(&sc, &result)
-    };
+    // The sampled-data check needs only the scenario: it is made while the
+    // flight is flown, and the metrics while the CSV is formatted.
+    let (flown, check) = rayon::join(
+        || {
+            if args.twin {
+                twin::run_with_twin(&sc).map(|(r, s)| (r, Some(s)))
+            } else {
+                flight::run(&sc).map(|r| (r, None))
+            }
+        },
+        || flight::sampled_data_check(&sc),
+    );
+    let (result, sensitivity) = flown.map_err(CliError::input)?;
+    let (summary, csv) = rayon::join(
+        || RunSummary {
+            sensitivity,
+            ..RunSummary::with_check(&sc, &result, check)
+        },
+        || trajectory_csv::to_csv(&result.trajectory),
+    );
     if let Some(c) = summary.sampled_data.as_ref().filter(|c| !c.stable) {
         let limit = c
             .limit
@@ -75,8 +85,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             c.period, c.spectral_radius
         );
     }
-    let csv =
-        trajectory_csv::to_csv(&result.trajectory).context("formatting the trajectory CSV")?;
+    let csv = csv.context("formatting the trajectory CSV")?;
     let json = serde_json::to_vec_pretty(&summary).context("formatting metrics.json")?;
     let csv_path = out.join("trajectory.csv");
     let json_path = out.join("metrics.json");

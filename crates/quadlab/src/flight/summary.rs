@@ -55,7 +55,18 @@ pub struct RunSummary {
 impl RunSummary {
     /// Summarizes `result` of `scenario`.
     pub fn new(scenario: &Scenario, result: &SimResult) -> Self {
-        let (sampled_data, sampled_data_unavailable) = match sampled_data_check(scenario) {
+        Self::with_check(scenario, result, sampled_data_check(scenario))
+    }
+
+    /// [`RunSummary::new`] with the scenario's sampled-data check already
+    /// made (it depends on the scenario only, so a caller can make it
+    /// while the flight is flown: [`crate::flight::sampled_data_check`]).
+    pub fn with_check(
+        scenario: &Scenario,
+        result: &SimResult,
+        check: Option<Result<SampledDataCheck, String>>,
+    ) -> Self {
+        let (sampled_data, sampled_data_unavailable) = match check {
             None => (None, None),
             Some(Ok(c)) => (Some(c), None),
             Some(Err(e)) => (None, Some(e)),
