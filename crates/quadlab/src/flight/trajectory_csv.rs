@@ -294,7 +294,8 @@ mod tests {
         let n = 3 * SAMPLES_PER_TASK + 17;
         for k in 0..n {
             let f = k as f64;
-            let x = StateVec::from_fn(|i, _| (f * 0.37 + i as f64).sin() * 10f64.powi(i as i32 - 6));
+            let x =
+                StateVec::from_fn(|i, _| (f * 0.37 + i as f64).sin() * 10f64.powi(i as i32 - 6));
             t.push(f * 1e-3, &x, &StateVec::zeros(), &Input::repeat(f), [f; 4]);
         }
         for every in [1, 3, 7] {

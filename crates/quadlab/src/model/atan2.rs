@@ -153,7 +153,13 @@ mod tests {
             f64::INFINITY,
             f64::NAN,
         ];
-        for high in [0x3e40_0000u64, 0x3fdc_0000, 0x3fe6_0000, 0x3ff3_0000, 0x4003_8000] {
+        for high in [
+            0x3e40_0000u64,
+            0x3fdc_0000,
+            0x3fe6_0000,
+            0x3ff3_0000,
+            0x4003_8000,
+        ] {
             for d in [-1i64, 0, 1] {
                 edges.push(f64::from_bits(((high << 32) as i64 + d) as u64));
             }
