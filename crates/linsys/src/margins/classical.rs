@@ -5,7 +5,7 @@
 //! * **Phase crossings** `ω_pc`: `L(jω)` real and negative (phase −180°
 //!   mod 360°), including `ω = 0` and, for a discrete loop, `ω = π/T` when
 //!   `L` is finite and negative there (`ω = 0` is skipped when L has a pole
-//!   there within rounding, see [`super::loop_margins`]). Each gives a gain margin
+//!   or a zero there within rounding, see [`super::loop_margins`]). Each gives a gain margin
 //!   `g = 1/|L(jω_pc)|`: the loop gain factor that puts `−1` on the Nyquist
 //!   curve. `gain_margin_upper = min{g > 1}`, `gain_margin_lower =
 //!   max{g < 1}` (`None` when there is no such crossing: the gain can be

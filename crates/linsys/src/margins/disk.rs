@@ -105,14 +105,11 @@ pub(crate) fn max_singular_value(m: DMatrix<Complex<f64>>) -> Option<f64> {
     Some(svd.singular_values.iter().copied().fold(0.0, f64::max))
 }
 
-/// `σ̄(S(jω) − c I)` for `S = (I + L)⁻¹`, `c = (1 − σ)/2`.
-pub(crate) fn balanced_sensitivity_gain(l: &DMatrix<Complex<f64>>, c: f64) -> Option<f64> {
-    let m = l.nrows();
-    if m == 1 {
-        return siso_balanced(l[(0, 0)], c);
-    }
-    let ipl = DMatrix::<Complex<f64>>::identity(m, m) + l;
-    let s = ipl.try_inverse()?;
+/// `σ̄(S(jω) − c I)` for a value `s` of the sensitivity `S = (I + L)⁻¹`
+/// (from its own realization, [`super::LoopSystem::sensitivity`]),
+/// `c = (1 − σ)/2`.
+pub(crate) fn shifted_sensitivity_gain(s: DMatrix<Complex<f64>>, c: f64) -> Option<f64> {
+    let m = s.nrows();
     let shifted = s - DMatrix::<Complex<f64>>::identity(m, m) * Complex::new(c, 0.0);
     max_singular_value(shifted).filter(|v| v.is_finite())
 }

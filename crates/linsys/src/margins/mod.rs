@@ -8,14 +8,17 @@
 //! [`loop_margins`] returns, for each channel i, the loop-at-a-time margins
 //! (channel i broken, the other channels closed):
 //! `L_i = e_iᵀ (I + L P_i)⁻¹ L e_i` with `P_i = I − e_i e_iᵀ` (for SISO,
-//! `L_1 = L`), its classical margins ([`classical`]: gain margins above and
+//! `L_1 = L`), evaluated from its own state-space realization
+//! ([`LoopSystem::channel_loop`]), its classical margins ([`classical`]: gain margins above and
 //! below 1, phase margin, delay margin, all crossings) and disk margin
 //! ([`disk`]); and the multiloop disk margin of all channels perturbed at
 //! once. The closed loop must be stable — an unstable one is an error
 //! ([`MarginError::UnstableClosedLoop`]), never a margin.
 //!
-//! Frequency responses use one Hessenberg reduction of A
-//! ([`FrequencyResponse`], `O(n² m)` per frequency); crossings and peaks are
+//! Frequency responses use one Hessenberg reduction per channel loop `L_i`
+//! (`O(n²)` per frequency) and one of the sensitivity `S = (I + L)⁻¹` for
+//! the multiloop margin ([`LoopSystem::sensitivity`], `O(n² m)` per
+//! frequency, [`FrequencyResponse`]); crossings and peaks are
 //! bracketed on a pole-adapted grid ([`grid`]) and refined to machine
 //! precision (Brent root finding and maximization).
 
@@ -35,7 +38,7 @@ pub use system::LoopSystem;
 
 use nalgebra::{Complex, DMatrix};
 
-use disk::{balanced_sensitivity_gain, peak, siso_balanced};
+use disk::{peak, shifted_sensitivity_gain, siso_balanced};
 use system::eigenvalues;
 
 /// Options of [`loop_margins`].
@@ -79,45 +82,29 @@ const NO_PEAK: MarginError = MarginError::NoConvergence {
     what: "disk-margin peak search (no finite sensitivity value)",
 };
 
-/// `L_i = e_iᵀ (I + L P_i)⁻¹ L e_i`, `P_i = I − e_i e_iᵀ`: channel i of the
-/// loop value `L` (one frequency, m×m) with the other channels closed by unit
-/// negative feedback — the SISO loop whose margins [`loop_margins`] reports
-/// for channel i (`L` itself for SISO). `None` where `I + L P_i` is singular
-/// or the value is not finite, and for `i ≥ m` or a non-square `L`.
-pub fn channel_response(l: &DMatrix<Complex<f64>>, i: usize) -> Option<Complex<f64>> {
-    let m = l.nrows();
-    if i >= m || l.ncols() != m {
-        return None;
-    }
-    if m == 1 {
-        return Some(l[(0, 0)]);
-    }
-    let mut ilp = DMatrix::<Complex<f64>>::identity(m, m);
-    for r in 0..m {
-        for c in (0..m).filter(|c| *c != i) {
-            ilp[(r, c)] += l[(r, c)];
-        }
-    }
-    let x = ilp.lu().solve(&l.column(i).into_owned())?;
-    let v = x[i];
-    (v.re.is_finite() && v.im.is_finite()).then_some(v)
-}
-
-/// State matrix of the loop broken at channel i, the others closed:
-/// `A − B P M C` with `P = I − e_i e_iᵀ`, `M = (I + D P)⁻¹` (its poles
-/// place grid points).
-fn partial_loop_matrix(sys: &LoopSystem, i: usize) -> Result<DMatrix<f64>, MarginError> {
-    let m = sys.channels();
-    let mut p = DMatrix::<f64>::identity(m, m);
-    p[(i, i)] = 0.0;
-    let idp = DMatrix::<f64>::identity(m, m) + sys.d() * &p;
-    let mc = idp
-        .lu()
-        .solve(sys.c())
-        .ok_or_else(|| MarginError::IllPosed {
-            what: format!("I + D P (loop broken at channel {i}, others closed)"),
-        })?;
-    Ok(sys.a() - sys.b() * p * mc)
+/// Whether the SISO loop `li` has a zero at `s = 0` (`z = 1`) up to
+/// rounding: its DC gain `L(0) = C M⁻¹ B + D` (`M = −A`, or `I − A`
+/// discrete) is within `√ε` of the largest value its factors allow,
+/// `‖C‖ ‖M⁻¹‖ ‖B‖ + |D|` (Frobenius norms). Then `L(0)` is the rounding
+/// noise of a cancellation, of either sign, and `ω = 0` is no phase
+/// crossing: its "gain margin" `1/|L(0)|` would be the inverse of that noise
+/// (python-control reports such values, e.g. 7·10¹⁴, as crossings). On the
+/// LQR's measured-output loops of quadlab the ratio is 10⁻¹³ or less where
+/// the loop has a zero at the origin, and of order 1 on a loop with a
+/// genuine negative DC gain. `false` when `M` is singular: a pole there.
+fn zero_at_origin(li: &LoopSystem) -> bool {
+    let n = li.states();
+    let m = match li.dt() {
+        None => -li.a(),
+        Some(_) => DMatrix::<f64>::identity(n, n) - li.a(),
+    };
+    let Some(inv) = m.try_inverse() else {
+        return false;
+    };
+    let d = li.d()[(0, 0)];
+    let bound = li.c().norm() * inv.norm() * li.b().norm() + d.abs();
+    let dc = (li.c() * inv * li.b())[(0, 0)] + d;
+    bound.is_finite() && dc.abs() <= f64::EPSILON.sqrt() * bound
 }
 
 /// Loop-at-a-time classical and disk margins of every channel and the
@@ -139,18 +126,17 @@ pub fn loop_margins(sys: &LoopSystem, opts: &MarginOptions) -> Result<MarginRepo
     let m = sys.channels();
     let dt = sys.dt();
     let open_loop = eigenvalues(sys.a(), dt, "open-loop Schur iteration")?;
-    // Poles of each channel's loop L_i (for SISO, of L itself).
+    // Each channel's loop L_i in its own realization (for SISO, L itself),
+    // and its poles.
+    let channel_loops: Vec<LoopSystem> = (0..m)
+        .map(|i| sys.channel_loop(i))
+        .collect::<Result<_, _>>()?;
     let channel_poles: Vec<Vec<Complex<f64>>> = if m == 1 {
         vec![open_loop.clone()]
     } else {
-        (0..m)
-            .map(|i| {
-                eigenvalues(
-                    &partial_loop_matrix(sys, i)?,
-                    dt,
-                    "partial-loop Schur iteration",
-                )
-            })
+        channel_loops
+            .iter()
+            .map(|li| eigenvalues(li.a(), dt, "partial-loop Schur iteration"))
             .collect::<Result<_, _>>()?
     };
     let mut poles = closed_loop_poles.clone();
@@ -162,29 +148,24 @@ pub fn loop_margins(sys: &LoopSystem, opts: &MarginOptions) -> Result<MarginRepo
     // double or triple integrator is perturbed by ε^{1/2}, ε^{1/3}.
     let zero_tol = f64::EPSILON.cbrt() * sys.a().amax().max(1.0);
     let grid = grid::frequency_grid(&poles, dt, zero_tol);
-    let fr = FrequencyResponse::new(sys);
-    let full: Vec<Option<DMatrix<Complex<f64>>>> = grid.iter().map(|w| fr.at(*w)).collect();
     let c = (1.0 - opts.skew) / 2.0;
     // Endpoints: ω = 0 (just above it if L has a pole at 0) and, continuous, ω = ∞ (L = D).
     let w_small = grid[0] * 1e-6;
-    let at_zero = fr.at(0.0).or_else(|| fr.at(w_small));
-    let at_infinity = dt.is_none().then(|| sys.d().map(|v| Complex::new(v, 0.0)));
     let nyquist = dt.map(|t| std::f64::consts::PI / t);
 
     let loops = (0..m)
         .map(|i| {
-            let eval = |w: f64| fr.at(w).and_then(|l| channel_response(&l, i));
-            let vals: Vec<Option<Complex<f64>>> = full
-                .iter()
-                .map(|l| l.as_ref().and_then(|l| channel_response(l, i)))
-                .collect();
+            // L_i from its own realization (see [`LoopSystem::channel_loop`]).
+            let fri = FrequencyResponse::new(&channel_loops[i]);
+            let eval = |w: f64| fri.at(w).map(|l| l[(0, 0)]);
+            let vals: Vec<Option<Complex<f64>>> = grid.iter().map(|w| eval(*w)).collect();
             // ω = 0 is a phase crossing only if L_i is finite there: not when
             // it has a pole at s = 0 (z = 1) within rounding.
             let origin = if dt.is_some() { 1.0 } else { 0.0 };
             let integrator = channel_poles[i]
                 .iter()
                 .any(|p| (p - Complex::new(origin, 0.0)).norm() <= zero_tol);
-            let endpoints_pc: Vec<f64> = (!integrator)
+            let endpoints_pc: Vec<f64> = (!integrator && !zero_at_origin(&channel_loops[i]))
                 .then_some(0.0)
                 .into_iter()
                 .chain(nyquist)
@@ -196,17 +177,14 @@ pub fn loop_margins(sys: &LoopSystem, opts: &MarginOptions) -> Result<MarginRepo
                 .map(|v| v.and_then(|li| siso_balanced(li, c)))
                 .collect();
             let mut ends = Vec::new();
-            if let Some(v) = at_zero
-                .as_ref()
-                .and_then(|l| channel_response(l, i))
+            if let Some(v) = eval(0.0)
+                .or_else(|| eval(w_small))
                 .and_then(|li| siso_balanced(li, c))
             {
                 ends.push((0.0, v));
             }
-            if let Some(v) = at_infinity
-                .as_ref()
-                .and_then(|l| channel_response(l, i))
-                .and_then(|li| siso_balanced(li, c))
+            if dt.is_none()
+                && let Some(v) = siso_balanced(Complex::new(channel_loops[i].d()[(0, 0)], 0.0), c)
             {
                 ends.push((f64::INFINITY, v));
             }
@@ -222,21 +200,17 @@ pub fn loop_margins(sys: &LoopSystem, opts: &MarginOptions) -> Result<MarginRepo
     let multiloop_disk = if m == 1 {
         loops[0].disk
     } else {
-        let g = |w: f64| fr.at(w).and_then(|l| balanced_sensitivity_gain(&l, c));
-        let gvals: Vec<Option<f64>> = full
-            .iter()
-            .map(|l| l.as_ref().and_then(|l| balanced_sensitivity_gain(l, c)))
-            .collect();
-        let mut ends = Vec::new();
-        if let Some(v) = at_zero
-            .as_ref()
-            .and_then(|l| balanced_sensitivity_gain(l, c))
-        {
+        // S from its own (stable) realization, not by inverting I + L(jω).
+        let sens = sys.sensitivity()?;
+        let fr = FrequencyResponse::new(&sens);
+        let g = |w: f64| fr.at(w).and_then(|s| shifted_sensitivity_gain(s, c));
+        let gvals: Vec<Option<f64>> = grid.iter().map(|w| g(*w)).collect();
+        let mut ends = vec![];
+        if let Some(v) = g(0.0) {
             ends.push((0.0, v));
         }
-        if let Some(v) = at_infinity
-            .as_ref()
-            .and_then(|l| balanced_sensitivity_gain(l, c))
+        if dt.is_none()
+            && let Some(v) = shifted_sensitivity_gain(sens.d().map(|v| Complex::new(v, 0.0)), c)
         {
             ends.push((f64::INFINITY, v));
         }

@@ -104,6 +104,97 @@ impl LoopSystem {
         self.b.ncols()
     }
 
+    /// The SISO loop `L_i` of channel `i` broken with the other channels
+    /// closed by unit negative feedback, in state space. With
+    /// `P = I − e_i e_iᵀ` and `M = (I + D P)⁻¹`, the input `v` enters at
+    /// channel i (`u = e_i v − P y`), so `y = M (C x + D e_i v)` and
+    ///
+    /// ```text
+    /// A_i = A − B P M C,   B_i = B (I − P M D) e_i,
+    /// C_i = e_iᵀ M C,      D_i = e_iᵀ M D e_i,
+    /// ```
+    ///
+    /// the transfer `e_iᵀ (I + L P)⁻¹ L e_i`. Evaluating this realization,
+    /// rather than forming that expression from the m×m values of `L`,
+    /// keeps `L_i` accurate where it is small and `L` is large: a loop whose
+    /// other channels hold integrators (`|L| ~ ω⁻²`) while `L_i` has a zero
+    /// at `ω = 0` loses every digit of `L_i` to cancellation at low
+    /// frequency, and the rounding noise of its phase produces spurious
+    /// phase crossings. For m = 1 this is the loop itself.
+    ///
+    /// # Errors
+    /// [`MarginError::IllPosed`] when `I + D P` is singular, and
+    /// [`MarginError::Input`] for `i ≥ m`.
+    pub fn channel_loop(&self, i: usize) -> Result<LoopSystem, MarginError> {
+        let m = self.channels();
+        if i >= m {
+            return Err(LinalgError::InvalidArgument {
+                name: "channel",
+                reason: "the channel index must be below the number of loop channels",
+            }
+            .into());
+        }
+        if m == 1 {
+            return Ok(self.clone());
+        }
+        let mut p = DMatrix::<f64>::identity(m, m);
+        p[(i, i)] = 0.0;
+        let ill = || MarginError::IllPosed {
+            what: format!("I + D P (loop broken at channel {i}, others closed)"),
+        };
+        let idp_lu = (DMatrix::<f64>::identity(m, m) + &self.d * &p).lu();
+        let mc = idp_lu.solve(&self.c).ok_or_else(ill)?;
+        let md = idp_lu.solve(&self.d).ok_or_else(ill)?;
+        let a = &self.a - &self.b * &p * &mc;
+        let b = (&self.b * (DMatrix::<f64>::identity(m, m) - &p * &md))
+            .columns(i, 1)
+            .into_owned();
+        let c = mc.rows(i, 1).into_owned();
+        let d = DMatrix::from_element(1, 1, md[(i, i)]);
+        if !(a.iter().chain(b.iter()).chain(c.iter()).chain(d.iter())).all(|v| v.is_finite()) {
+            return Err(ill());
+        }
+        Ok(LoopSystem {
+            a,
+            b,
+            c,
+            d,
+            dt: self.dt,
+        })
+    }
+
+    /// The sensitivity `S = (I + L)⁻¹` in state space: with
+    /// `M = (I + D)⁻¹`, `A_S = A − B M C` (the closed loop), `B_S = B M`,
+    /// `C_S = −M C`, `D_S = M` (from `e = r − y`, `y = C x + D e`).
+    /// Evaluating this stable realization keeps `S` accurate where `L` is
+    /// large: inverting `I + L(jω)` formed from L's values loses `S` to
+    /// rounding there (`|L| ~ ω⁻⁴` for a position loop at low frequency).
+    ///
+    /// # Errors
+    /// [`MarginError::IllPosed`] when `I + D` is singular.
+    pub fn sensitivity(&self) -> Result<LoopSystem, MarginError> {
+        let m = self.channels();
+        let ill = || MarginError::IllPosed {
+            what: "I + D".into(),
+        };
+        let inv = (DMatrix::<f64>::identity(m, m) + &self.d)
+            .try_inverse()
+            .ok_or_else(ill)?;
+        let mc = &inv * &self.c;
+        let a = &self.a - &self.b * &mc;
+        let b = &self.b * &inv;
+        if !(a.iter().chain(b.iter()).chain(inv.iter())).all(|v| v.is_finite()) {
+            return Err(ill());
+        }
+        Ok(LoopSystem {
+            a,
+            b,
+            c: -mc,
+            d: inv,
+            dt: self.dt,
+        })
+    }
+
     /// The closed-loop state matrix `A − B (I + D)⁻¹ C` of `feedback(L, I)`.
     ///
     /// # Errors

@@ -73,7 +73,7 @@ use serde::Serialize;
 
 use crate::controllers::{ControllerSpec, DesignContext, LinearController};
 use crate::linalg::margins::{
-    FrequencyResponse, LoopSystem, MarginOptions, MarginReport, channel_response, loop_margins,
+    FrequencyResponse, LoopSystem, MarginOptions, MarginReport, loop_margins,
 };
 use crate::linalg::{LinalgError, zoh_discretize};
 use crate::model::state::STATE_NAMES;
@@ -461,17 +461,18 @@ impl ControlLoop {
 
 impl LoopAnalysis {
     /// The loop-at-a-time transfer `L_i(jω)` (or `L_i(e^{jωT})`) of L's
-    /// channel `channel` at each of `omegas` (rad/s): NaN where L has a pole.
+    /// channel `channel` at each of `omegas` (rad/s), from the same
+    /// realization the margins use ([`LoopSystem::channel_loop`]): NaN where
+    /// L_i has a pole, and everywhere for a channel L does not have.
     pub fn response(&self, channel: usize, omegas: &[f64]) -> Vec<Complex<f64>> {
-        let fr = FrequencyResponse::new(&self.system);
         let nan = Complex::new(f64::NAN, f64::NAN);
+        let Ok(li) = self.system.channel_loop(channel) else {
+            return vec![nan; omegas.len()];
+        };
+        let fr = FrequencyResponse::new(&li);
         omegas
             .iter()
-            .map(|w| {
-                fr.at(*w)
-                    .and_then(|l| channel_response(&l, channel))
-                    .unwrap_or(nan)
-            })
+            .map(|w| fr.at(*w).map_or(nan, |l| l[(0, 0)]))
             .collect()
     }
 }

@@ -413,3 +413,48 @@ fn the_response_is_the_loop_at_a_time_transfer() {
     assert!((v[0] - Complex::new(0.0, -5.0)).norm() < 1e-12);
     assert!((v[1] - Complex::new(0.0, -2.0)).norm() < 1e-12);
 }
+
+#[test]
+fn continuous_lqr_attitude_output_loops_have_no_low_frequency_phase_crossing() {
+    // With x, y (and the rest) closed, L_φ and L_θ have a double zero at
+    // s = 0: L ≈ −c ω² lies just above the negative real axis as ω → 0 and
+    // never crosses it there. Formed from the 12×12 values of L (|L| ~ ω⁻⁴)
+    // they were rounding noise whose phase crossed −180° near 10⁻³ rad/s,
+    // giving gain margins like 4.4·10⁴ (the golden case
+    // `lateral-lqr-output` of quadlab-linsys checks the same structure
+    // against python-control).
+    let l = spec_loop("lqr", 2e-5, LoopPath::default());
+    let a = l
+        .analyse(
+            LoopForm::Continuous,
+            BreakPoint::MeasuredOutput,
+            &MarginOptions::default(),
+        )
+        .unwrap()
+        .unwrap();
+    let slowest = a
+        .report
+        .closed_loop_poles
+        .iter()
+        .map(|p| p.norm())
+        .fold(f64::INFINITY, f64::min);
+    for name in ["phi", "theta"] {
+        let (k, _) = *a.channels.iter().find(|(_, n)| *n == name).unwrap();
+        let c = &a.report.loops[k].classical;
+        assert!(!c.phase_crossings.is_empty(), "{name}");
+        for pc in &c.phase_crossings {
+            assert!(pc.frequency > slowest, "{name}: {pc:?} below {slowest}");
+            let v = a.response(k, &[pc.frequency])[0];
+            assert!(v.re < 0.0 && v.im.abs() < 1e-9 * v.norm(), "{name}: {v}");
+            assert!(rel(pc.margin, 1.0 / v.norm()) < 1e-12, "{name}");
+        }
+        // The attitude loop tolerates any gain increase.
+        assert_eq!(c.gain_margin_upper, None, "{name}: {c:?}");
+        // Far below the slowest pole, L is tiny and its phase near −180°
+        // from above (Im L > 0): no crossing.
+        let low = a.response(k, &[slowest * 1e-3, slowest * 1e-2]);
+        for v in low {
+            assert!(v.re < 0.0 && v.im > 0.0 && v.norm() < 1e-3, "{name}: {v}");
+        }
+    }
+}
