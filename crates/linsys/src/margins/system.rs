@@ -259,22 +259,44 @@ impl LoopSystem {
 /// iteration does not converge — a fast-sampled loop has every eigenvalue
 /// clustered near `z = 1`, where nalgebra's shifted QR can stall — they are
 /// computed in delta form instead: the eigenvalues μ of `(M − I)/T` give
-/// `z = 1 + T μ` (the same spectrum, spread out by `1/T`).
+/// `z = 1 + T μ` (the same spectrum, spread out by `1/T`). When that (or,
+/// continuous, the plain iteration) still stalls — many repeated
+/// eigenvalues at exactly 0 or 1, e.g. a PID cascade's integrators and a
+/// sampled plant's (15 at z = 1 in one 24-state loop), can leave nalgebra's
+/// Francis iteration cycling — it is run once more on `QᵀMQ` with a fixed
+/// pseudo-random orthogonal `Q` (the QR factor of a seeded xorshift
+/// matrix): the same spectrum, to the same backward-stable accuracy, from a
+/// starting matrix without the structure that stalls the shifts.
 pub(crate) fn eigenvalues(
     m: &DMatrix<f64>,
     dt: Option<f64>,
     what: &'static str,
 ) -> Result<Vec<Complex<f64>>, MarginError> {
-    match (schur_eigenvalues(m.clone(), what), dt) {
+    let n = m.nrows();
+    let first = match (schur_eigenvalues(m.clone(), what), dt) {
         (Err(MarginError::NoConvergence { .. }), Some(t)) => {
-            let n = m.nrows();
             let delta = (m - DMatrix::<f64>::identity(n, n)) / t;
-            Ok(schur_eigenvalues(delta, what)?
-                .into_iter()
-                .map(|mu| Complex::new(1.0, 0.0) + mu * t)
-                .collect())
+            schur_eigenvalues(delta, what).map(|ev| {
+                ev.into_iter()
+                    .map(|mu| Complex::new(1.0, 0.0) + mu * t)
+                    .collect()
+            })
         }
         (r, _) => r,
+    };
+    match first {
+        Err(MarginError::NoConvergence { .. }) => {
+            let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+            let r = DMatrix::<f64>::from_fn(n, n, |_, _| {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            });
+            let q = r.qr().q();
+            schur_eigenvalues(q.transpose() * m * &q, what)
+        }
+        r => r,
     }
 }
 

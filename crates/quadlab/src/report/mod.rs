@@ -7,6 +7,7 @@ pub mod margins;
 pub mod paper;
 mod paper_figures;
 pub mod robustness;
+pub mod robustness_margins;
 pub mod sweep;
 
 pub use error::{ReportError, write_listed};

@@ -17,7 +17,7 @@ use crate::scenario::presets::ROBUSTNESS_PRESETS;
 use crate::sim::RunStatus;
 use crate::studies::robustness::factors::{FACTORS, Factor, FactorRun, wilson};
 use crate::studies::robustness::{
-    CONTROLLERS, RobustnessRun, RobustnessStudy, SWEEPS, pooled_rate, robustness_verdict,
+    CONTROLLERS, RobustnessRun, RobustnessStudy, SWEEPS, pooled_rate,
 };
 
 /// Figure size in pixels.
@@ -310,11 +310,14 @@ pub fn write(dir: &Path, study: &RobustnessStudy) -> Result<Vec<PathBuf>, Report
         .iter()
         .map(|c| serde_json::json!({ "controller": c, "pooled_success": pooled_rate(&study.sweeps, c) }))
         .collect();
+    let claims = ["lqr", "dlqr"].map(|c| study.claim(c, "pid"));
     let json = serde_json::json!({
         "generator": format!("quadlab {}", env!("CARGO_PKG_VERSION")),
         "runs": records,
         "factors": study.factors,
         "monte_carlo": rates,
+        "margins": study.margins,
+        "claims": claims,
     });
     write_listed(
         &dir.join("metrics.json"),
@@ -387,6 +390,7 @@ pub fn write(dir: &Path, study: &RobustnessStudy) -> Result<Vec<PathBuf>, Report
     blocks.extend(super::margins::robustness_section(
         &crate::model::QuadParams::default(),
     )?);
+    blocks.extend(super::robustness_margins::section(study));
     let succeeded = |c: &str| {
         runs.iter()
             .filter(|r| r.controller == c && r.metrics.success)
@@ -408,21 +412,18 @@ pub fn write(dir: &Path, study: &RobustnessStudy) -> Result<Vec<PathBuf>, Report
             )
         })
         .collect();
-    let pid = pooled_rate(&study.sweeps, "pid");
+    // The paper's claim (I, VII), judged from the Monte Carlo rates and the
+    // flown loops' disk margins (`studies::robustness::verdict`).
     for lqr in ["lqr", "dlqr"] {
-        let r = pooled_rate(&study.sweeps, lqr);
-        let verdict = match robustness_verdict(&r, &pid) {
-            Some(true) => "**holds**",
-            Some(false) => "**does not hold**",
-            None => "**undecided** (the intervals overlap)",
-        };
         bullets.push(format!(
-            "\"LQR is more robust than PID\" (paper I, VII), {} against PID: {verdict} — {} vs {}.",
-            lqr.to_uppercase(),
-            r,
-            pid
+            "Paper I, VII: {}",
+            study.claim(lqr, "pid").sentence()
         ));
     }
+    bullets.push(format!(
+        "Verdict rule: holds when the pooled success interval lies wholly above PID's and both smallest-over-scenarios disk margins of the flown loop (multiloop at the plant input, loop-at-a-time at the measured output) are larger (by more than {:.0} %); does not hold when the rate is wholly below and the margins are not larger, or the margins are smaller and the rate is not higher; the margins and the flights disagree when one says more robust and the other less; undecided otherwise.",
+        100.0 * crate::studies::robustness::verdict::MARGIN_RESOLUTION
+    ));
     blocks.push(Block::Bullets(bullets));
     let doc = Document {
         title: "quadlab: robustness of the paper's controllers".to_string(),

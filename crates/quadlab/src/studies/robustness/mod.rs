@@ -7,11 +7,15 @@
 //!
 //! Each example is also flown one factor at a time from a baseline
 //! ([`factors`]), so the report can say which factor breaks which
-//! controller. The paper calls LQR "more robust" without testing it; here
-//! that claim is judged from the sweeps' Monte Carlo success rates with
-//! their 95 % Wilson intervals ([`robustness_verdict`]).
+//! controller, and each controller's loops are analysed as flown, without
+//! the motor lag and unsampled ([`margins`]), so it can say why. The paper
+//! calls LQR "more robust" without testing it; here that claim is judged
+//! from the sweeps' Monte Carlo success rates with their 95 % Wilson
+//! intervals together with those disk margins ([`verdict`]).
 
 pub mod factors;
+pub mod margins;
+pub mod verdict;
 
 use std::path::Path;
 
@@ -30,6 +34,8 @@ use crate::studies::sweep::{
     Finished, MAX_THREADS, RunOptions, Shard, SweepConfig, SweepMeta, finish, run_flights,
 };
 use factors::{FactorRun, Rate, fly_factors, wilson};
+use margins::{ControllerRobustness, all_robustness};
+use verdict::{MarginEvidence, RobustnessClaim, judge};
 
 /// The sweep config of each example (`sweeps/<name>.toml`), embedded.
 pub const SWEEPS: [(&str, &str); 4] = [
@@ -68,6 +74,24 @@ pub struct RobustnessStudy {
     pub sweeps: Vec<RobustnessSweep>,
     /// Every example flown from its baseline with one factor at a time.
     pub factors: Vec<FactorRun>,
+    /// Every controller's loops in every example scenario.
+    pub margins: Vec<ControllerRobustness>,
+}
+
+impl RobustnessStudy {
+    /// "`a` is more robust than `b`", judged from the pooled Monte Carlo
+    /// rates and the margins ([`verdict`]).
+    pub fn claim(&self, a: &str, b: &str) -> RobustnessClaim {
+        judge(
+            a,
+            b,
+            (pooled_rate(&self.sweeps, a), pooled_rate(&self.sweeps, b)),
+            (
+                MarginEvidence::of(&self.margins, a),
+                MarginEvidence::of(&self.margins, b),
+            ),
+        )
+    }
 }
 
 /// The pooled Monte Carlo success rate of `controller` over every example
@@ -79,20 +103,6 @@ pub fn pooled_rate(sweeps: &[RobustnessSweep], controller: &str) -> Rate {
         .filter(|g| g.controller == controller)
         .fold((0, 0), |(k, n), g| (k + g.successes, n + g.flights));
     wilson(k, n)
-}
-
-/// "`a` is more robust than `b`" from the pooled rates: `Some(true)` when
-/// `a`'s interval lies wholly above `b`'s, `Some(false)` when it does not
-/// reach above it (`a`'s upper end at or below `b`'s lower end), `None` when
-/// the intervals overlap (the sweeps cannot tell).
-pub fn robustness_verdict(a: &Rate, b: &Rate) -> Option<bool> {
-    if a.low > b.high {
-        Some(true)
-    } else if a.high <= b.low {
-        Some(false)
-    } else {
-        None
-    }
 }
 
 /// Flies the nominal scenarios and the example sweeps (into
@@ -111,6 +121,7 @@ pub fn run(dir: &Path, progress: &dyn Progress) -> Result<RobustnessStudy, Study
         runs: fly_all()?,
         sweeps: run_sweeps(dir, progress)?,
         factors: fly_factors(&scenarios, &CONTROLLERS)?,
+        margins: all_robustness(&scenarios, &CONTROLLERS)?,
     })
 }
 
