@@ -1,12 +1,14 @@
 //! Analysis of flights: the metrics of one flight channel by channel
 //! ([`flight`]), the stability of the linear closed loops ([`stability`]) and
 //! the margins report of a loop ([`margins_json`]).
-//! the margins of every controller's loops ([`loops`]).
+//! the margins of every controller's loops ([`loops`]) and their summary
+//! in a few numbers ([`loop_robustness`]).
 //! The signal metrics themselves (step, regulation, peaks, integrals) live in
 //! the `quadlab-signal` crate and are re-exported here.
 
 pub mod flight;
 pub mod lagged;
+pub mod loop_robustness;
 pub mod loops;
 pub mod margins_json;
 pub mod stability;

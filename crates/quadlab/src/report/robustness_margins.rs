@@ -6,9 +6,10 @@
 //! one-factor-at-a-time flights — computed, so it says only what the
 //! numbers support.
 
+use crate::analysis::loop_robustness::LoopRobustness;
 use crate::report::document::Block;
 use crate::studies::robustness::factors::{FACTORS, Factor, FactorRun};
-use crate::studies::robustness::margins::{ControllerRobustness, LoopRobustness};
+use crate::studies::robustness::margins::ControllerRobustness;
 use crate::studies::robustness::{RobustnessRun, RobustnessStudy};
 
 /// `|z|` of a sampled pole or `Re s` of a continuous one.

@@ -23,6 +23,9 @@
 //!
 //! - sampled loop unstable (ρ ≥ 1, [`crate::analysis::lagged`]) or options
 //!   invalid: `PENALTY·(N + 1)`, no flight flown;
+//! - a margin constraint violated (`min_disk_margin`, `min_phase_margin_deg`
+//!   on some scenario's loop at the plant input, sampled with the motor lag,
+//!   [`scenario_margins`]): `PENALTY·(N + 1)`, no flight flown;
 //! - first failing flight j (0-based), which survived a fraction f of its
 //!   duration: `PENALTY·(N − j − f/2)` — the rest are not flown (early
 //!   stopping of hopeless candidates), and more passed flights or a longer
@@ -36,6 +39,8 @@ use serde::Serialize;
 
 use super::spec::{Constraints, ObjectiveWeights, TUNED, TuneSpec};
 use crate::analysis::lagged::lagged_spectral_radius;
+use crate::analysis::loop_robustness::{LoopRobustness, loop_robustness};
+use crate::analysis::loops::LoopForm;
 use crate::analysis::trapz;
 use crate::controllers::{ControllerSpec, DesignContext};
 use crate::sim::reference::REFERENCE_CHANNELS;
@@ -168,6 +173,10 @@ pub struct Evaluation {
     pub cost: f64,
     /// Spectral radius of the sampled loop (worst over scenarios), if checked.
     pub spectral_radius: Option<f64>,
+    /// Margins of the sampled, motor-lagged loop of the scenario where the
+    /// multiloop disk margin at the plant input is smallest (computed when a
+    /// margin constraint is set and for the report's evaluations).
+    pub margins: Option<LoopRobustness>,
     /// The scores of the flights flown, in order.
     pub flights: Vec<FlightScore>,
     /// Why it is infeasible before flying, if it is.
@@ -179,6 +188,62 @@ impl Evaluation {
     pub fn passed(&self) -> usize {
         self.flights.iter().filter(|f| f.passed).count()
     }
+}
+
+/// The margins of `controller`'s loop in each of the spec's scenarios
+/// (designed on its design parameters, about hover of its plant, sampled at
+/// its control period with its motor lag and sensor delay), the one with
+/// the smallest multiloop disk margin at the plant input: an unstable loop
+/// (margin 0) first. `Ok(None)` for a controller without feedback.
+///
+/// # Errors
+/// The controller has no linear model, or a margin analysis fails.
+pub fn scenario_margins(
+    spec: &TuneSpec,
+    controller: &ControllerSpec,
+) -> Result<Option<LoopRobustness>, String> {
+    let mut worst: Option<LoopRobustness> = None;
+    for s in &spec.sweeps {
+        let mut sc = s.scenario.clone();
+        sc.controller = controller.clone();
+        let Some(l) = crate::flight::control_loop(&sc).map_err(|e| e.to_string())? else {
+            return Ok(None);
+        };
+        let Some(m) = loop_robustness(&l, LoopForm::Sampled).map_err(|e| e.to_string())? else {
+            continue;
+        };
+        if worst.is_none_or(|w| m.input_disk_margin < w.input_disk_margin) {
+            worst = Some(m);
+        }
+    }
+    Ok(worst)
+}
+
+/// Why `m` violates the margin constraints of `c`, if it does.
+pub fn margin_violation(c: &Constraints, m: &LoopRobustness) -> Option<String> {
+    if let Some(p) = m.unstable_pole {
+        return Some(format!(
+            "sampled loop with the motor lag unstable (pole at |z| = {:.4})",
+            p[0].hypot(p[1])
+        ));
+    }
+    if let Some(min) = c.min_disk_margin
+        && m.input_disk_margin < min
+    {
+        return Some(format!(
+            "disk margin {:.4} at the plant input below min_disk_margin = {min}",
+            m.input_disk_margin
+        ));
+    }
+    if let Some(min) = c.min_phase_margin_deg
+        && m.input_phase_margin_deg.is_some_and(|p| p < min)
+    {
+        return Some(format!(
+            "phase margin {:.2}° at the plant input below min_phase_margin_deg = {min}",
+            m.input_phase_margin_deg.unwrap_or(0.0)
+        ));
+    }
+    None
 }
 
 /// Flies `controller` over the spec's plant set; `all` flies every flight
@@ -202,6 +267,7 @@ pub fn evaluate(spec: &TuneSpec, controller: &ControllerSpec, all: bool) -> Eval
                     return Evaluation {
                         cost: PENALTY * (n + 1.0),
                         spectral_radius: None,
+                        margins: None,
                         flights: Vec::new(),
                         rejected: Some(format!("no sampled-data check: {e}")),
                     };
@@ -212,9 +278,30 @@ pub fn evaluate(spec: &TuneSpec, controller: &ControllerSpec, all: bool) -> Eval
             return Evaluation {
                 cost: PENALTY * (n + 1.0),
                 spectral_radius: Some(rho),
+                margins: None,
                 flights: Vec::new(),
                 rejected: Some(format!("sampled loop unstable (spectral radius {rho:.4})")),
             };
+        }
+    }
+    let mut margins = None;
+    if c.constrains_margins() || all {
+        let reject = |why: String, margins| Evaluation {
+            cost: PENALTY * (n + 1.0),
+            spectral_radius: worst_rho,
+            margins,
+            flights: Vec::new(),
+            rejected: Some(why),
+        };
+        match scenario_margins(spec, controller) {
+            Ok(m) => margins = m,
+            Err(e) if c.constrains_margins() => return reject(format!("no margins: {e}"), None),
+            Err(_) => {}
+        }
+        if c.constrains_margins()
+            && let Some(why) = margins.as_ref().and_then(|m| margin_violation(c, m))
+        {
+            return reject(why, margins);
         }
     }
     let mut flights = Vec::new();
@@ -248,7 +335,91 @@ pub fn evaluate(spec: &TuneSpec, controller: &ControllerSpec, all: bool) -> Eval
     Evaluation {
         cost,
         spectral_radius: worst_rho,
+        margins,
         flights,
         rejected: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// A PID spec on paper case 1 (ideal rotors, 50 kHz: a stable sampled
+    /// loop) with `constraints` appended.
+    fn spec(constraints: &str) -> TuneSpec {
+        let text = format!(
+            r#"
+seed = 3
+samples = 1
+generations = 1
+[[scenarios]]
+scenario = "paper-case1"
+duration = 0.5
+[uncertainty]
+mass = {{ dist = "uniform", percent = 5 }}
+[controller]
+kind = "pid"
+[parameters.z_kp]
+paths = ["z.kp"]
+min = 0.5
+max = 50.0
+scale = "log"
+[constraints]
+settle_band = 10.0
+{constraints}
+"#
+        );
+        TuneSpec::from_toml(&text, "spec.toml", Path::new(".")).unwrap()
+    }
+
+    #[test]
+    fn a_margin_constraint_rejects_a_candidate_below_it() {
+        let free = spec("");
+        let start = free.file.controller.clone();
+        let m = scenario_margins(&free, &start).unwrap().unwrap();
+        assert!(m.stable() && m.input_disk_margin > 0.0, "{m:?}");
+        let pm = m.input_phase_margin_deg.unwrap();
+        // Unconstrained: no rejection, the flights are flown.
+        let e = evaluate(&free, &start, false);
+        assert!(e.rejected.is_none() && !e.flights.is_empty(), "{e:?}");
+        // Just below the candidate's margins: still accepted.
+        let lax = spec(&format!(
+            "min_disk_margin = {}\nmin_phase_margin_deg = {}",
+            0.9 * m.input_disk_margin,
+            0.9 * pm
+        ));
+        let e = evaluate(&lax, &start, false);
+        assert!(e.rejected.is_none(), "{e:?}");
+        assert_eq!(e.margins, Some(m));
+        // Above them: rejected before flying, at the constraint cost.
+        for strict in [
+            format!("min_disk_margin = {}", 1.1 * m.input_disk_margin),
+            format!("min_phase_margin_deg = {}", (1.1 * pm).min(179.0)),
+        ] {
+            let s = spec(&strict);
+            let e = evaluate(&s, &start, false);
+            let why = e.rejected.as_deref().unwrap_or_default();
+            assert!(why.contains("below min_"), "{strict}: {e:?}");
+            assert!(e.flights.is_empty());
+            assert_eq!(e.cost, PENALTY * (s.flights() as f64 + 1.0));
+        }
+    }
+
+    #[test]
+    fn an_unstable_loop_violates_any_margin_constraint() {
+        let m = LoopRobustness {
+            unstable_pole: Some([1.02, 0.1]),
+            input_disk_margin: 0.0,
+            output_disk_margin: 0.0,
+            weakest_input: None,
+            input_phase_margin_deg: None,
+        };
+        let c = Constraints {
+            min_phase_margin_deg: Some(10.0),
+            ..Constraints::default()
+        };
+        assert!(margin_violation(&c, &m).unwrap().contains("unstable"));
     }
 }

@@ -1,6 +1,6 @@
 //! `report.md` and `report.html` of a tuning: the convergence plot, the
 //! start and tuned controllers flown on each scenario's nominal plant, the
-//! Monte Carlo metrics of both, and the tuned parameters.
+//! Monte Carlo metrics and the margins of both, and the tuned parameters.
 
 use std::path::Path;
 
@@ -55,6 +55,13 @@ fn summary_row(name: &str, e: &Evaluation, n: u64) -> Vec<String> {
         },
         format!("{}/{n}", e.passed()),
         e.spectral_radius.map_or("–".into(), |r| format!("{r:.6}")),
+        e.margins.map_or("–".into(), |m| match m.unstable_pole {
+            Some(p) => format!("unstable (|z| = {:.4})", p[0].hypot(p[1])),
+            None => format!("{:.3}", m.input_disk_margin),
+        }),
+        e.margins
+            .and_then(|m| m.input_phase_margin_deg)
+            .map_or("–".into(), |p| format!("{p:.1}")),
         mean(&|f| f.itae),
         mean(&|f| f.settling),
         mean(&|f| f.overshoot),
@@ -119,6 +126,8 @@ pub fn write_report(
             "cost",
             "flights passed",
             "spectral radius",
+            "disk margin α",
+            "min PM [°]",
             "ITAE",
             "settling [s]",
             "overshoot / peak dev.",
@@ -134,7 +143,11 @@ pub fn write_report(
         caption: Some(
             "Means over the flights flown (every flight of the set). A flight passes when it \
              completed, is a sweep success, ends inside the settle band and respects the \
-             saturation budget."
+             saturation budget. Disk margin α: multiloop disk margin at the plant input of the \
+             loop sampled at the control period with the motor lag and sensor delay (the \
+             scenario where it is smallest); min PM: smallest |phase margin| of its four \
+             plant-input channels — the loops the min_disk_margin and min_phase_margin_deg \
+             constraints read."
                 .into(),
         ),
     });

@@ -33,7 +33,14 @@
 //! settle_band = 0.1             # m / rad: every flight ends inside it
 //! max_saturated_fraction = 0.2  # rotor saturation budget (fraction of updates)
 //! sampled_data = true           # ρ < 1 on the (motor-lagged) hover model
+//! min_disk_margin = 0.3         # optional: multiloop disk margin α at the plant input
+//! min_phase_margin_deg = 30.0   # optional: every plant-input channel's |phase margin|
 //! ```
+//!
+//! The margin constraints are checked on each scenario's loop broken at the
+//! plant input, sampled at its control period with its motor lag and sensor
+//! delay, about hover of its plant (the loop the robustness verdict reads,
+//! [`crate::analysis::loop_robustness`]).
 //!
 //! A parameter's `paths` default to its name. A path is dot-separated
 //! option keys with `[i]` indices (`q_int[2]`, `z.kp`, `r_diag[0]`), looked
@@ -129,6 +136,19 @@ pub struct Constraints {
     /// scenario's nominal motor lag ([`crate::analysis::lagged`]).
     #[serde(default = "default_true")]
     pub sampled_data: bool,
+    /// Smallest multiloop disk margin α at the plant input of every
+    /// scenario's sampled, motor-lagged loop (`None`: not constrained).
+    pub min_disk_margin: Option<f64>,
+    /// Smallest `|phase margin|` (degrees) of every plant-input channel of
+    /// that loop (`None`: not constrained).
+    pub min_phase_margin_deg: Option<f64>,
+}
+
+impl Constraints {
+    /// Whether a margin constraint is set.
+    pub fn constrains_margins(&self) -> bool {
+        self.min_disk_margin.is_some() || self.min_phase_margin_deg.is_some()
+    }
 }
 
 impl Default for Constraints {
@@ -137,6 +157,8 @@ impl Default for Constraints {
             settle_band: 0.1,
             max_saturated_fraction: 1.0,
             sampled_data: true,
+            min_disk_margin: None,
+            min_phase_margin_deg: None,
         }
     }
 }
@@ -363,6 +385,18 @@ impl TuneSpec {
             file.constraints.max_saturated_fraction,
         )
         .map_err(field)?;
+        if let Some(a) = file.constraints.min_disk_margin {
+            positive("constraints.min_disk_margin", a).map_err(field)?;
+        }
+        if let Some(p) = file.constraints.min_phase_margin_deg
+            && !(p.is_finite() && p > 0.0 && p < 180.0)
+        {
+            return Err(field(FieldError::new(
+                "constraints.min_phase_margin_deg",
+                p,
+                "must be a number of degrees in (0, 180)",
+            )));
+        }
         let w = &file.objective;
         for (name, v) in [
             ("itae", w.itae),

@@ -53,6 +53,14 @@ fn bad_specs_name_the_field() {
             BASE.replace("duration = 1.0", "duration = -1.0"),
             "scenarios[0].duration",
         ),
+        (
+            format!("{BASE}[constraints]\nmin_disk_margin = -0.2\n"),
+            "constraints.min_disk_margin",
+        ),
+        (
+            format!("{BASE}[constraints]\nmin_phase_margin_deg = 200.0\n"),
+            "constraints.min_phase_margin_deg",
+        ),
     ] {
         let e = parse(&edit).unwrap_err();
         assert!(e.contains(field), "{field}: {e}");
