@@ -28,14 +28,17 @@
 //! ```
 
 mod care;
+mod certificate;
 mod dare;
 mod decouple;
 mod dense;
 mod discretize;
+mod eigen;
 mod error;
 mod expm;
 mod lyapunov;
 pub mod margins;
+mod phi1;
 mod refine;
 mod solution;
 mod validate;
@@ -44,9 +47,12 @@ mod validate;
 mod tests;
 
 pub use care::solve_care;
+pub use certificate::StabilityCertificate;
 pub use dare::solve_dare;
 pub use discretize::zoh_discretize;
+pub use eigen::{BLOCKED_EIGEN_ORDER, eigenvalues};
 pub use error::LinalgError;
 pub use expm::{expm, try_expm};
 pub use lyapunov::{solve_continuous_lyapunov, solve_discrete_lyapunov};
+pub use phi1::expm_phi1;
 pub use solution::RiccatiSolution;

@@ -7,7 +7,7 @@
 //! `feedback(L, 1)`); it must be Hurwitz (continuous) or Schur (discrete) for
 //! any margin to be defined.
 
-use nalgebra::{Complex, DMatrix, Schur};
+use nalgebra::{Complex, DMatrix};
 
 use super::error::MarginError;
 use crate::LinalgError;
@@ -191,13 +191,6 @@ fn schur_eigenvalues(
     m: DMatrix<f64>,
     what: &'static str,
 ) -> Result<Vec<Complex<f64>>, MarginError> {
-    let schur =
-        Schur::try_new(m, f64::EPSILON, 100_000).ok_or(MarginError::NoConvergence { what })?;
-    let ev: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-    // Overflow inside the iteration (entries near f64::MAX) is a failure too.
-    if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
-        Ok(ev)
-    } else {
-        Err(MarginError::NoConvergence { what })
-    }
+    // `None` also for overflow inside the iteration (entries near f64::MAX).
+    crate::eigen::eigenvalues(m).ok_or(MarginError::NoConvergence { what })
 }

@@ -5,7 +5,10 @@
 //! # Closed-loop eigenvalues
 //!
 //! For `ẋ = A x + B u`, `u = −K x`, the eigenvalues of `A − B K`
-//! ([`closed_loop_poles`]), from the real Schur form (nalgebra), sorted by
+//! ([`closed_loop_poles`]), from the real Schur form
+//! ([`crate::linalg::eigenvalues`]: nalgebra's below
+//! [`crate::linalg::BLOCKED_EIGEN_ORDER`] states, faer's blocked solver from
+//! there on), sorted by
 //! real part (fastest first), then imaginary part.
 //!
 //! # Sampled-data check (`docs/CONVENTIONS.md`, ambiguity 4)
@@ -30,6 +33,16 @@
 //! reported is the *first* loss of stability, which is the bound that
 //! matters when choosing a control rate. Stability windows narrower than the
 //! grid spacing below the first reported loss would be missed.
+//!
+//! For a continuous design the scan first tries a Lyapunov certificate at
+//! each period ([`crate::linalg::StabilityCertificate`]: `X` from
+//! `A_clᵀX + XA_cl = −I` once, then one Cholesky factorization of
+//! `−(DᵀX + XD) − T DᵀXD` per period), which proves `ρ < 1` without
+//! eigenvalues; only where it proves nothing is ρ computed. The
+//! certificate is sufficient (with a margin for the rounding of `S`), so the
+//! scan takes the decisions it takes with ρ, except possibly at a period
+//! where the computed ρ is within rounding of 1. `Γ/T` is
+//! `φ₁(AT)` ([`crate::linalg::expm_phi1`], `n×n`).
 //!
 //! # Any controller's loop
 //!
@@ -58,7 +71,7 @@
 //! crossing located to machine precision on a pole-adapted frequency grid
 //! (no fixed scan range), the closed loop `A − B K` required to be stable.
 
-use nalgebra::{Complex, DMatrix, SMatrix, Schur};
+use nalgebra::{Complex, DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -66,7 +79,9 @@ use crate::controllers::{ControllerSpec, DesignContext, LinearController};
 use crate::linalg::margins::{
     FrequencyResponse, LoopSystem, MarginError, MarginOptions, loop_margins,
 };
-use crate::linalg::{LinalgError, zoh_discretize};
+use crate::linalg::{
+    LinalgError, StabilityCertificate, eigenvalues as linalg_eigenvalues, expm_phi1, zoh_discretize,
+};
 use crate::model::hover_linearization;
 
 /// Shortest period of the [`max_stable_period`] scan (s).
@@ -280,9 +295,7 @@ fn eigenvalues_of(
     if m.is_empty() {
         return Ok(Vec::new());
     }
-    let schur = Schur::try_new(m.clone(), f64::EPSILON, 100_000)
-        .ok_or(StabilityError::Eigenvalues { what })?;
-    let mut ev: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    let mut ev = linalg_eigenvalues(m.clone()).ok_or(StabilityError::Eigenvalues { what })?;
     ev.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
     Ok(ev)
 }
@@ -375,11 +388,11 @@ pub fn sampled_closed_loop(
     Ok(ad - bd * k)
 }
 
-/// `Γ/T` with `Γ = ∫₀ᵀ e^{As} ds`.
+/// `Γ/T = φ₁(A T)` with `Γ = ∫₀ᵀ e^{As} ds` (an `n×n` computation, not the
+/// `2n×2n` block exponential of `zoh_discretize(A, I, T)`).
 fn gamma_over_t(a: &DMatrix<f64>, period: f64) -> Result<DMatrix<f64>, StabilityError> {
-    let n = a.nrows();
-    let (_, gamma) = zoh_discretize(a, &DMatrix::identity(n, n), period)?;
-    Ok(gamma / period)
+    let (_, phi1) = expm_phi1(&(a * period))?;
+    Ok(phi1)
 }
 
 /// Spectral radius of `Ad − Bd K` at `period` (computed in delta form, see
@@ -399,14 +412,14 @@ pub fn sampled_spectral_radius(
     delta_spectral_radius(&d, period)
 }
 
-/// Scans `rho(T)` over the period grid for the first loss of stability
-/// (ρ ≥ 1) and bisects it; see the module docs.
+/// Scans `stable(T)` (`ρ(T) < 1`) over the period grid for the first loss
+/// of stability and bisects it; see the module docs.
 ///
 /// # Errors
-/// Whatever `rho` returns.
-pub fn first_loss_of_stability<F>(mut rho: F) -> Result<StabilityLimit, StabilityError>
+/// Whatever `stable` returns.
+pub fn first_loss_of_stability<F>(mut stable: F) -> Result<StabilityLimit, StabilityError>
 where
-    F: FnMut(f64) -> Result<f64, StabilityError>,
+    F: FnMut(f64) -> Result<bool, StabilityError>,
 {
     let decades = (PERIOD_SCAN_MAX / PERIOD_SCAN_MIN).log10();
     let steps = (decades * PERIOD_SCAN_PER_DECADE as f64).round() as usize;
@@ -414,7 +427,7 @@ where
     let mut last_stable = None;
     for i in 0..=steps {
         let t = at(i).min(PERIOD_SCAN_MAX);
-        if rho(t)? < 1.0 {
+        if stable(t)? {
             last_stable = Some(t);
             continue;
         }
@@ -424,7 +437,7 @@ where
         let mut hi = t;
         while hi / lo > 1.0 + PERIOD_REL_TOL {
             let mid = (lo * hi).sqrt();
-            if rho(mid)? < 1.0 {
+            if stable(mid)? {
                 lo = mid;
             } else {
                 hi = mid;
@@ -451,7 +464,16 @@ pub fn max_stable_period(
 ) -> Result<StabilityLimit, StabilityError> {
     check_feedback(a, b, k)?;
     let acl = a - b * k;
-    first_loss_of_stability(|t| delta_spectral_radius(&(gamma_over_t(a, t)? * &acl), t))
+    // Periods the Lyapunov certificate proves stable need no eigenvalues;
+    // it proves nothing unstable, so the scan decides exactly as with ρ.
+    let certificate = StabilityCertificate::new(&acl);
+    first_loss_of_stability(|t| {
+        let d = gamma_over_t(a, t)? * &acl;
+        if certificate.as_ref().is_some_and(|c| c.proves_stable(&d, t)) {
+            return Ok(true);
+        }
+        Ok(delta_spectral_radius(&d, t)? < 1.0)
+    })
 }
 
 /// ρ at `period`, whether that is stable, and the first loss over the scan.
@@ -573,7 +595,9 @@ where
         period,
         spectral_radius,
         stable: spectral_radius < 1.0,
-        limit: first_loss_of_stability(|t| controller_spectral_radius(a, b, &model_at(t)?))?,
+        limit: first_loss_of_stability(|t| {
+            Ok(controller_spectral_radius(a, b, &model_at(t)?)? < 1.0)
+        })?,
     })
 }
 

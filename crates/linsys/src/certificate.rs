@@ -1,0 +1,140 @@
+//! A Lyapunov certificate of Schur stability for the sampled loops
+//! `M(T) = I + T D(T)` of one continuous loop, checked without eigenvalues.
+//!
+//! For a Hurwitz `A_cl`, `X` solves `A_clᵀ X + X A_cl = −I` and is
+//! positive definite. For any `T > 0` and `D`,
+//!
+//! ```text
+//! X − Mᵀ X M = T S,   S = −(Dᵀ X + X D) − T Dᵀ X D,
+//! ```
+//!
+//! so `X ≻ 0` and `S ≻ 0` prove `ρ(M) < 1` (Lyapunov's theorem for the
+//! discrete equation `X − MᵀXM ≻ 0`; e.g. Horn & Johnson, *Topics in Matrix
+//! Analysis*, 2.2). `S` is formed from `D` directly (the delta form), so
+//! nothing cancels at short periods: `S → I` as `T → 0` with `D → A_cl`.
+//! The test is one Cholesky factorization of `S − δ I`, with `δ` a bound on
+//! the rounding error of the computed `S` (a generous multiple of
+//! `n ε ‖D‖ ‖X‖ (2 + T ‖D‖)`), so a certificate that holds in floating
+//! point holds for the exact `S` of the computed `D`. It is sufficient, not
+//! necessary: where it fails the caller computes the spectral radius.
+//!
+//! The sampled-data scan of a continuous design evaluates this at every
+//! period of its grid below the first loss of stability; one Cholesky factorization costs a fraction of
+//! the eigenvalue computation it replaces there.
+
+use nalgebra::DMatrix;
+
+use super::lyapunov::solve_continuous_lyapunov;
+
+/// Safety factor on the first-order rounding bound of `S`.
+const ROUNDING_FACTOR: f64 = 64.0;
+
+/// `X ≻ 0` with `A_clᵀ X + X A_cl = −I` (see the module documentation).
+#[derive(Debug, Clone)]
+pub struct StabilityCertificate {
+    x: DMatrix<f64>,
+    x_norm: f64,
+}
+
+impl StabilityCertificate {
+    /// The certificate of the continuous loop matrix `a_cl`; `None` if the
+    /// Lyapunov equation cannot be solved or its computed solution is not
+    /// numerically positive definite (e.g. `a_cl` is not Hurwitz), in which
+    /// case nothing can be certified this way.
+    pub fn new(a_cl: &DMatrix<f64>) -> Option<Self> {
+        let n = a_cl.nrows();
+        if n == 0 || !a_cl.is_square() {
+            return None;
+        }
+        let (mut x, _) =
+            solve_continuous_lyapunov(&a_cl.transpose(), &-DMatrix::<f64>::identity(n, n)).ok()?;
+        x = (&x + x.transpose()) * 0.5;
+        let x_norm = x.norm();
+        let delta = ROUNDING_FACTOR * n as f64 * f64::EPSILON * x_norm;
+        positive_definite(&x, delta).then_some(Self { x, x_norm })
+    }
+
+    /// Whether `ρ(I + T d) < 1` is proved by this certificate (`false`
+    /// means "not proved", not "unstable"). `d` must be `n×n`, `t > 0`.
+    pub fn proves_stable(&self, d: &DMatrix<f64>, t: f64) -> bool {
+        let n = self.x.nrows();
+        if d.shape() != (n, n) || !(t > 0.0) {
+            return false;
+        }
+        let xd = &self.x * d;
+        let mut s = -(&xd + xd.transpose()) - d.transpose() * &xd * t;
+        s = (&s + s.transpose()) * 0.5;
+        let d_norm = d.norm();
+        let delta =
+            ROUNDING_FACTOR * n as f64 * f64::EPSILON * d_norm * self.x_norm * (2.0 + t * d_norm);
+        delta.is_finite() && positive_definite(&s, delta)
+    }
+}
+
+/// `s − δ I ≻ 0`, by a Cholesky factorization (faer's blocked `LLᵀ`).
+fn positive_definite(s: &DMatrix<f64>, delta: f64) -> bool {
+    let n = s.nrows();
+    let mut shifted = s.clone();
+    for i in 0..n {
+        shifted[(i, i)] -= delta;
+    }
+    if !shifted.iter().all(|v| v.is_finite()) {
+        return false;
+    }
+    faer::MatRef::from_column_major_slice(shifted.as_slice(), n, n)
+        .llt(faer::Side::Lower)
+        .is_ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `ẋ = −x` sampled exactly: `M = e^{−T}`, `D = (e^{−T} − 1)/T`;
+    /// stable for every T, and the certificate proves it for every T
+    /// (`X = 1/2`, `S = −D − T D²/2 = (1 − e^{−2T})/(2T) > 0`).
+    #[test]
+    fn scalar_stable_loop_is_certified_at_every_period() {
+        let cert = StabilityCertificate::new(&DMatrix::from_element(1, 1, -1.0)).unwrap();
+        for t in [1e-9, 1e-3, 1.0, 30.0] {
+            let d = DMatrix::from_element(1, 1, (-t as f64).exp_m1() / t);
+            assert!(cert.proves_stable(&d, t), "T = {t}");
+        }
+    }
+
+    /// Forward-Euler sampling `M = I + T A_cl` of a stable loop loses
+    /// stability at `T = 2/|λ|`: the certificate never claims an unstable
+    /// `M` stable.
+    #[test]
+    fn never_certifies_an_unstable_sampled_loop() {
+        let a = DMatrix::from_row_slice(2, 2, &[-1.0, 5.0, 0.0, -10.0]);
+        let cert = StabilityCertificate::new(&a).unwrap();
+        let mut certified_any = false;
+        for i in 0..200 {
+            let t = 1e-4 * 1.05f64.powi(i);
+            let m = DMatrix::identity(2, 2) + &a * t;
+            let rho = m
+                .complex_eigenvalues()
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max);
+            if cert.proves_stable(&a, t) {
+                certified_any = true;
+                assert!(rho < 1.0, "T = {t}: certified, yet ρ = {rho}");
+            }
+        }
+        assert!(certified_any);
+        // Short periods are always certified (S → I).
+        assert!(cert.proves_stable(&a, 1e-6));
+    }
+
+    #[test]
+    fn unstable_or_malformed_loops_give_no_certificate() {
+        assert!(StabilityCertificate::new(&DMatrix::from_element(1, 1, 0.5)).is_none());
+        assert!(StabilityCertificate::new(&DMatrix::zeros(0, 0)).is_none());
+        let cert = StabilityCertificate::new(&DMatrix::from_element(1, 1, -1.0)).unwrap();
+        assert!(!cert.proves_stable(&DMatrix::zeros(2, 2), 1.0));
+        assert!(!cert.proves_stable(&DMatrix::from_element(1, 1, -1.0), 0.0));
+        assert!(!cert.proves_stable(&DMatrix::from_element(1, 1, f64::NAN), 1.0));
+    }
+}

@@ -1,0 +1,155 @@
+//! The exponential and its first φ-function together, `e^M` and
+//! `φ₁(M) = Σₖ Mᵏ/(k+1)! = ∫₀¹ e^{M s} ds` (`= M⁻¹(e^M − I)` when `M` is
+//! invertible), for an `n×n` matrix.
+//!
+//! `φ₁(A T) = Γ/T` with `Γ = ∫₀ᵀ e^{A s} ds` is the input matrix of a
+//! zero-order hold, `B_d = Γ B`. The block exponential of
+//! [`super::zoh_discretize`] gives it too, but on a `2n×2n` matrix when `B`
+//! has `n` columns (eight times the flops); here it costs about as much as
+//! one `n×n` exponential and needs no linear solve.
+//!
+//! Method (scaling and squaring for φ-functions: B. Skaflestad and
+//! W. M. Wright, "The scaling and squaring method for matrix functions
+//! related to the exponential", *Appl. Numer. Math.* 59(3), 2009):
+//! `X = 2⁻ˢ M` with `‖X‖₁ ≤ 1/2`; `φ₁(X)` by its Taylor series, truncated at
+//! the first degree `q` whose remainder bound `2‖X‖₁^{q+1}/(q+2)!` is below
+//! half a unit roundoff, evaluated by Horner's rule; `e^X = I + X φ₁(X)`;
+//! then `s` doublings `φ₁(2X) = φ₁(X) (e^X + I)/2`, `e^{2X} = (e^X)²`.
+
+use nalgebra::DMatrix;
+
+use super::error::LinalgError;
+use super::validate::{check_finite, check_square};
+
+/// Largest `‖X‖₁` of the scaled matrix whose series is summed directly.
+const SERIES_NORM: f64 = 0.5;
+/// Taylor degree that suffices at `‖X‖₁ = 1/2`: `2·2⁻¹⁵/16! ≈ 2.9e-18 < 2⁻⁵⁴`.
+const MAX_DEGREE: usize = 14;
+
+/// `(e^M, φ₁(M))` for a square matrix `M` (see the module documentation).
+///
+/// # Errors
+/// [`LinalgError::ShapeMismatch`] for a non-square matrix,
+/// [`LinalgError::NonFinite`] for non-finite entries or a result that
+/// overflows.
+pub fn expm_phi1(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgError> {
+    let n = check_square(m, "M")?;
+    check_finite(m, "M")?;
+    let id = DMatrix::<f64>::identity(n, n);
+    if n == 0 {
+        return Ok((id.clone(), id));
+    }
+    let norm1 = m.column_iter().map(|c| c.lp_norm(1)).fold(0.0, f64::max);
+    let s = if norm1 > SERIES_NORM {
+        (norm1 / SERIES_NORM).log2().ceil() as i32
+    } else {
+        0
+    };
+    let x = m * 2f64.powi(-s);
+    let theta = norm1 * 2f64.powi(-s);
+    let q = series_degree(theta);
+    // Horner: φ₁(X) ≈ Σ_{k=0}^{q} Xᵏ/(k+1)! = c₀ I + X (c₁ I + X (c₂ I + …)).
+    let coef = |k: usize| 1.0 / factorial(k + 1);
+    let mut f = &id * coef(q);
+    for k in (0..q).rev() {
+        f = &x * f;
+        for i in 0..n {
+            f[(i, i)] += coef(k);
+        }
+    }
+    let mut e = &x * &f;
+    for i in 0..n {
+        e[(i, i)] += 1.0;
+    }
+    for _ in 0..s {
+        let mut ep = e.clone();
+        for i in 0..n {
+            ep[(i, i)] += 1.0;
+        }
+        f = (&f * ep) * 0.5;
+        e = &e * &e;
+    }
+    if e.iter().chain(f.iter()).all(|v| v.is_finite()) {
+        Ok((e, f))
+    } else {
+        Err(LinalgError::NonFinite {
+            matrix: "e^M or φ₁(M)",
+        })
+    }
+}
+
+/// The smallest degree `q` with `2 θ^{q+1}/(q+2)! ≤ 2⁻⁵⁴` (the series
+/// remainder bound for `‖X‖₁ = θ ≤ 1/2`), at most [`MAX_DEGREE`].
+fn series_degree(theta: f64) -> usize {
+    let target = f64::EPSILON / 4.0;
+    let mut bound = 2.0 * theta / 2.0; // q = 0: 2 θ / 2!
+    for q in 0..MAX_DEGREE {
+        if bound <= target {
+            return q;
+        }
+        bound *= theta / (q + 3) as f64;
+    }
+    MAX_DEGREE
+}
+
+fn factorial(k: usize) -> f64 {
+    (1..=k).fold(1.0, |p, i| p * i as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::zoh_discretize;
+
+    #[test]
+    fn scalar_matches_closed_form() {
+        for z in [-30.0, -1.0, -1e-9, 0.0, 1e-9, 0.3, 2.0, 10.0] {
+            let (e, f) = expm_phi1(&DMatrix::from_element(1, 1, z)).unwrap();
+            let exact = if z == 0.0 {
+                1.0
+            } else {
+                (z as f64).exp_m1() / z
+            };
+            assert!((e[(0, 0)] - z.exp()).abs() <= 4e-15 * z.exp(), "e^{z}");
+            assert!((f[(0, 0)] - exact).abs() <= 4e-15 * exact, "φ₁({z})");
+        }
+    }
+
+    #[test]
+    fn nilpotent_is_exact() {
+        // M = [[0, 1], [0, 0]]: e^M = I + M, φ₁(M) = I + M/2.
+        let m = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+        let (e, f) = expm_phi1(&m).unwrap();
+        assert_eq!(e, DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 1.0]));
+        assert_eq!(f, DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0]));
+    }
+
+    #[test]
+    fn agrees_with_the_block_exponential() {
+        // Γ/T from exp([[A T, T I], [0, 0]]) (Padé 13, another algorithm).
+        let n = 9;
+        let mut s = 7u64;
+        let a = DMatrix::from_fn(n, n, |_, _| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        });
+        for t in [1e-6, 1e-3, 0.1, 1.0, 4.0] {
+            let (ad, gamma) = zoh_discretize(&a, &DMatrix::identity(n, n), t).unwrap();
+            let (e, f) = expm_phi1(&(&a * t)).unwrap();
+            let scale = gamma.amax() / t;
+            assert!((&e - &ad).amax() <= 1e-13 * ad.amax(), "e^(AT), T = {t}");
+            assert!((&f - gamma / t).amax() <= 1e-13 * scale, "φ₁(AT), T = {t}");
+        }
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        assert!(expm_phi1(&DMatrix::zeros(2, 3)).is_err());
+        assert!(expm_phi1(&DMatrix::from_element(2, 2, f64::NAN)).is_err());
+        assert!(expm_phi1(&DMatrix::from_element(2, 2, 1e300)).is_err());
+        let (e, f) = expm_phi1(&DMatrix::zeros(0, 0)).unwrap();
+        assert_eq!((e.shape(), f.shape()), ((0, 0), (0, 0)));
+    }
+}
