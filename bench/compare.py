@@ -37,6 +37,19 @@ What it does:
 
 It prints the times, the ratios and the largest absolute differences between
 the gains and between the trajectories (all 12 states at the logged times).
+
+With --dense it does instead the dense linear-algebra comparison of issue 15
+(target 4): seeded dense random systems (A = randn(n, n)/sqrt(n) - I/2,
+B = randn(n, m), Q = I, R = I; numpy's
+default_rng(seed), sizes from --dense-sizes, default 96x4 and 300x30) are
+written to JSON files; scipy.linalg.solve_continuous_are is timed on each
+(timeit, best of --repeats) and `quadlab lqr --system FILE --json` (the whole
+command: CARE, residual, eigenvalues, sampled-data check and scan, margins)
+and `... --no-margins` are timed on the same files in the same run (best of
+--repeats wall-clock runs), with the ratio to SciPy; --baseline BIN times a
+second quadlab binary (e.g. an older build) alongside. SciPy's BLAS threads
+are whatever OPENBLAS_NUM_THREADS says (printed); set it to 1 for a
+one-core comparison.
 """
 
 import argparse
@@ -376,6 +389,80 @@ def cpu_name():
     return platform.processor() or "unknown CPU"
 
 
+# ---------------------------------------------------------------- dense (issue 15, target 4)
+def dense_system(n, m, seed):
+    """The seeded dense random system of the --dense comparison.
+
+    randn(n, n)/sqrt(n) has its eigenvalues spread over the unit disk; the
+    shift by -1/2 leaves a third or so of them unstable. Unshifted, with
+    Q = C C^T, the 96x4 case is so ill-conditioned (max |P| ~ 1e10) that
+    SciPy's own relative residual is 3e-6 and quadlab reports no
+    convergence (4e-8 > its 1e-8 acceptance), which measures nothing."""
+    rng = np.random.default_rng(seed)
+    a = rng.standard_normal((n, n)) / math.sqrt(n) - 0.5 * np.eye(n)
+    b = rng.standard_normal((n, m))
+    return a, b, np.eye(n), np.eye(m)
+
+
+def parse_sizes(text):
+    sizes = []
+    for item in text.split(","):
+        try:
+            n, m = (int(v) for v in item.lower().split("x"))
+        except ValueError:
+            die(f"--dense-sizes {text!r}: each size must be NxM with whole numbers, e.g. 96x4")
+        if n < 1 or m < 1 or m > n:
+            die(f"--dense-sizes {item!r}: need 1 <= M <= N")
+        sizes.append((n, m))
+    return sizes
+
+
+def dense_main(args, exe, root):
+    """SciPy's solve_continuous_are against `quadlab lqr --system`, same files, same run."""
+    load0 = os.getloadavg()
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="quadlab-dense-") as tmp:
+        for n, m in parse_sizes(args.dense_sizes):
+            a, b, q, r = dense_system(n, m, seed=n * 1000 + m)
+            path = os.path.join(tmp, f"dense_{n}x{m}.json")
+            with open(path, "w") as f:
+                json.dump({"A": a.tolist(), "B": b.tolist(), "Q": q.tolist(), "R": r.tolist()}, f)
+            print(f"dense {n}x{m}: SciPy ...", file=sys.stderr)
+            p_sp = scipy.linalg.solve_continuous_are(a, b, q, r)
+            t_sp = best_timeit(lambda: scipy.linalg.solve_continuous_are(a, b, q, r), args.repeats)
+            cmd = [exe, "lqr", "--system", path, "--json"]
+            print(f"dense {n}x{m}: quadlab ...", file=sys.stderr)
+            ql = json.loads(run(cmd, root, "quadlab lqr --system"))
+            t_all = best_wall(cmd, root, args.repeats, "quadlab lqr --system")
+            t_nom = best_wall(cmd + ["--no-margins"], root, args.repeats, "quadlab lqr --system")
+            t_base = None
+            if args.baseline:
+                print(f"dense {n}x{m}: baseline ...", file=sys.stderr)
+                t_base = best_wall([args.baseline] + cmd[1:], root, args.repeats, "baseline lqr")
+            p_ql = np.array(ql["P"])
+            rows.append((n, m, t_sp, t_all, t_nom, t_base,
+                         care_residual(a, b, q, r, p_sp), care_residual(a, b, q, r, p_ql),
+                         ql["residual"],
+                         np.max(np.abs(p_ql - p_sp)) / np.max(np.abs(p_sp))))
+    load1 = os.getloadavg()
+    w = print
+    w(f"bench/compare.py --dense, {datetime.date.today().isoformat()}, {cpu_name()}, "
+      f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} -> {load1[0]:.2f}")
+    w(f"Python {platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}, "
+      f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}; best of "
+      f"{args.repeats}")
+    w(f"  {'system':<9} {'SciPy CARE':>11} {'quadlab lqr':>12} {'ratio':>7} {'--no-margins':>13} "
+      f"{'ratio':>7} {'baseline':>10} {'res SciPy':>10} {'res quadlab':>12} {'dP/|P|':>8}")
+    for n, m, t_sp, t_all, t_nom, t_base, r_sp, r_ql, r_own, dp in rows:
+        base = fmt_t(t_base) if t_base is not None else "-"
+        w(f"  {f'{n}x{m}':<9} {fmt_t(t_sp):>11} {fmt_t(t_all):>12} {t_all / t_sp:>6.2f}x "
+          f"{fmt_t(t_nom):>13} {t_nom / t_sp:>6.2f}x {base:>10} {r_sp:>10.1e} {r_ql:>12.1e} "
+          f"{dp:>8.1e}")
+    w("  ratio = quadlab whole process / SciPy solve_continuous_are alone (< 1: quadlab faster);")
+    w("  residuals recomputed in NumPy (quadlab's relative residual); dP = max|P_quadlab - P_scipy|")
+    return 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--duration", type=float, default=2.0, help="flight length (s) [2]")
@@ -386,6 +473,11 @@ def main():
     ap.add_argument("--quadlab", help="a built quadlab binary (default: cargo build --release)")
     ap.add_argument("--no-bench", action="store_true",
                     help="skip `cargo bench` (quadlab's CARE time is then not measured)")
+    ap.add_argument("--dense", action="store_true",
+                    help="only the dense random-system comparison (issue 15, target 4)")
+    ap.add_argument("--dense-sizes", default="96x4,300x30",
+                    help="states x inputs of the --dense systems [96x4,300x30]")
+    ap.add_argument("--baseline", help="--dense: also time this quadlab binary on the same files")
     args = ap.parse_args()
     if args.dt <= 0 or args.duration <= 0 or args.repeats < 1:
         die("--dt and --duration must be > 0 and --repeats >= 1")
@@ -396,6 +488,10 @@ def main():
         die(f"{root} is not the quadlab repository (no Cargo.toml); keep this script in bench/")
     load0 = os.getloadavg()
     exe = quadlab_binary(root, args.quadlab)
+    if args.dense:
+        if args.baseline and not os.access(args.baseline, os.X_OK):
+            die(f"--baseline {args.baseline}: not an executable file")
+        return dense_main(args, exe, root)
 
     # ---------------- CARE
     a, b = hover_linearization()

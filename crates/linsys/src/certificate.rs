@@ -58,7 +58,7 @@ impl StabilityCertificate {
     /// means "not proved", not "unstable"). `d` must be `n×n`, `t > 0`.
     pub fn proves_stable(&self, d: &DMatrix<f64>, t: f64) -> bool {
         let n = self.x.nrows();
-        if d.shape() != (n, n) || !(t > 0.0) {
+        if d.shape() != (n, n) || t.is_nan() || t <= 0.0 {
             return false;
         }
         let xd = &self.x * d;
@@ -96,8 +96,8 @@ mod tests {
     #[test]
     fn scalar_stable_loop_is_certified_at_every_period() {
         let cert = StabilityCertificate::new(&DMatrix::from_element(1, 1, -1.0)).unwrap();
-        for t in [1e-9, 1e-3, 1.0, 30.0] {
-            let d = DMatrix::from_element(1, 1, (-t as f64).exp_m1() / t);
+        for t in [1e-9f64, 1e-3, 1.0, 30.0] {
+            let d = DMatrix::from_element(1, 1, (-t).exp_m1() / t);
             assert!(cert.proves_stable(&d, t), "T = {t}");
         }
     }

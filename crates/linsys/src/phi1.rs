@@ -103,13 +103,9 @@ mod tests {
 
     #[test]
     fn scalar_matches_closed_form() {
-        for z in [-30.0, -1.0, -1e-9, 0.0, 1e-9, 0.3, 2.0, 10.0] {
+        for z in [-30.0f64, -1.0, -1e-9, 0.0, 1e-9, 0.3, 2.0, 10.0] {
             let (e, f) = expm_phi1(&DMatrix::from_element(1, 1, z)).unwrap();
-            let exact = if z == 0.0 {
-                1.0
-            } else {
-                (z as f64).exp_m1() / z
-            };
+            let exact = if z == 0.0 { 1.0 } else { z.exp_m1() / z };
             assert!((e[(0, 0)] - z.exp()).abs() <= 4e-15 * z.exp(), "e^{z}");
             assert!((f[(0, 0)] - exact).abs() <= 4e-15 * exact, "φ₁({z})");
         }

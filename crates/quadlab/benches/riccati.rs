@@ -1,11 +1,13 @@
 //! Benchmarks of the Riccati and Lyapunov solvers.
 //!
-//! `cargo bench --bench riccati -- --warm-up-time 1 --measurement-time 3`
+//! `cargo bench -p quadlab --bench riccati -- --warm-up-time 1 --measurement-time 3`
+//! (`-- dense_random` for the large dense systems alone)
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DMatrix;
+use quadlab::analysis::stability::sampled_data_check;
 use quadlab::controllers::lqr::LqrOptions;
 use quadlab::linalg::{solve_care, solve_continuous_lyapunov, solve_dare, zoh_discretize};
 use quadlab::model::{QuadParams, hover_linearization};
@@ -110,9 +112,51 @@ fn benches(c: &mut Criterion) {
     });
 }
 
+/// Dense random systems of issue 15's target 4, built like those of
+/// `bench/compare.py --dense` (`A` random scaled by `√(3/n)` — unit
+/// variance per row sum, eigenvalues over the unit disk — minus `I/2`,
+/// `Q = I`, `R = I`; another generator, so other numbers): the CARE at 96
+/// states with 4 inputs and at 300 states with 30, and the sampled-data
+/// check (ZOH spectral radius at 1 ms and the stable-period scan) of the
+/// 96-state design.
+fn large(c: &mut Criterion) {
+    let system = |n: usize, m: usize| {
+        let scale = (3.0 / n as f64).sqrt();
+        (
+            random(1, n, n) * scale - DMatrix::identity(n, n) * 0.5,
+            random(2, n, m),
+            DMatrix::identity(n, n),
+            DMatrix::identity(m, m),
+        )
+    };
+    for (n, m) in [(96, 4), (300, 30)] {
+        let (a, b, q, r) = system(n, m);
+        let sol = solve_care(&a, &b, &q, &r, None).expect("dense CARE");
+        println!(
+            "dense random CARE n={n}, m={m}: relative residual {:.2e}, {} iterations",
+            sol.residual, sol.iterations
+        );
+        c.bench_function(&format!("care_dense_random_{n}_{m}"), |bn| {
+            bn.iter(|| solve_care(black_box(&a), black_box(&b), &q, &r, None).expect("care"))
+        });
+        if n == 96 {
+            c.bench_function("sampled_data_check_dense_random_96_4", |bn| {
+                bn.iter(|| {
+                    sampled_data_check(black_box(&a), black_box(&b), &sol.k, 1e-3).expect("check")
+                })
+            });
+        }
+    }
+}
+
 criterion_group! {
     name = riccati;
     config = Criterion::default().without_plots();
     targets = benches
 }
-criterion_main!(riccati);
+criterion_group! {
+    name = large_systems;
+    config = Criterion::default().without_plots().sample_size(10);
+    targets = large
+}
+criterion_main!(riccati, large_systems);
