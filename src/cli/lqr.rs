@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use super::CliError;
 use super::sysfile::SystemFile;
+use super::table::num;
 use anyhow::{Context, anyhow};
 use clap::Args;
 use nalgebra::DMatrix;
@@ -382,18 +383,6 @@ pub fn run(args: &LqrArgs) -> Result<(), CliError> {
         print_tables(&report);
     }
     Ok(())
-}
-
-/// A number in a fixed width: plain decimals in a readable range, else scientific.
-fn num(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 {
-        "0".into()
-    } else if (1e-3..1e5).contains(&a) {
-        format!("{v:.4}")
-    } else {
-        format!("{v:.3e}")
-    }
 }
 
 fn print_matrix(title: &str, row_labels: &[String], col_labels: &[String], m: &[Vec<f64>]) {

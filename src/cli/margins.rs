@@ -29,6 +29,7 @@ use serde::Serialize;
 
 use super::CliError;
 use super::sysfile::SystemFile;
+use super::table::num;
 use quadlab::analysis::loops::{BreakPoint, ControlLoop, LoopAnalysis, LoopForm};
 use quadlab::analysis::margins_json::{DiskJson, MarginsJson, to_json};
 use quadlab::analysis::stability::StabilityError;
@@ -279,18 +280,6 @@ fn run_scenario(args: &MarginsArgs, skew: f64) -> Result<(), CliError> {
         }
     }
     Ok(())
-}
-
-/// A number for the tables: plain decimals in a readable range, else scientific.
-fn num(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 {
-        "0".into()
-    } else if (1e-3..1e5).contains(&a) {
-        format!("{v:.4}")
-    } else {
-        format!("{v:.3e}")
-    }
 }
 
 fn at(v: Option<f64>, w: Option<f64>, none: &str) -> String {

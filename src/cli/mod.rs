@@ -12,6 +12,7 @@ mod run;
 mod stepinfo;
 mod sweep;
 mod sysfile;
+mod table;
 mod tune;
 
 use std::path::Path;
