@@ -36,10 +36,11 @@
 //! full-width figure (beyond that, lines between extremes are straight).
 //! Segments with non-monotonic x are thinned to points that move at least
 //! 1/[`BUCKETS`] of either span. Coordinates are then quantised to integers
-//! on a grid of 2^17 steps of the panel's x span and 2^16 steps of its y
-//! span, and delta-encoded, so most numbers take two or three characters.
-//! Read-outs under the cursor are therefore exact to about 1/65 000 of the
-//! panel's y range. Output is a pure function of the figure: no ids beyond
+//! on a grid of 2^14 steps of the panel's x and y spans (about twenty x
+//! steps per bucket, so zooming in never merges distinct samples) and
+//! delta-encoded, so most numbers take one to three characters. Read-outs
+//! under the cursor are therefore exact to about 1/16 000 of the panel's y
+//! range, beyond the four significant digits they show. Output is a pure function of the figure: no ids beyond
 //! figure and panel numbers, no timestamps.
 
 use std::fmt::Write as _;
@@ -49,8 +50,8 @@ use crate::plot::{Figure, LineStyle, Panel, marker_point};
 /// Buckets per panel width used to decimate the embedded data.
 pub const BUCKETS: usize = 800;
 
-const X_STEPS: f64 = 131_072.0;
-const Y_STEPS: f64 = 65_536.0;
+const X_STEPS: f64 = 16_384.0;
+const Y_STEPS: f64 = 16_384.0;
 
 /// The page script that turns embedded figure data into interactive SVG.
 pub const SCRIPT: &str = include_str!("../assets/interactive.js");

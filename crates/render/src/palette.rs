@@ -63,6 +63,24 @@ pub const PALETTE: [Color; 8] = [
     Color(0xF0, 0xE4, 0x42),
 ];
 
+/// The English names of [`PALETTE`]'s colours, in its order.
+const NAMES: [&str; 8] = [
+    "blue",
+    "vermillion",
+    "bluish green",
+    "reddish purple",
+    "sky blue",
+    "orange",
+    "black",
+    "yellow",
+];
+
+/// The name of a palette colour (for captions that describe a figure's
+/// colours, so the words follow the palette); `None` for other colours.
+pub fn color_name(color: Color) -> Option<&'static str> {
+    PALETTE.iter().position(|c| *c == color).map(|i| NAMES[i])
+}
+
 /// Grey of reference lines (set-points, limits).
 pub const REFERENCE: Color = Color(0x66, 0x66, 0x66);
 
@@ -145,5 +163,7 @@ mod tests {
         assert_eq!((s.color, s.dash), (PALETTE[0], LineStyle::Dashed));
         assert_eq!(Color(0, 0x72, 0xB2).hex(), "#0072B2");
         assert_eq!(Color::from(9), PALETTE[1]);
+        assert_eq!(color_name(controller_color("dlqr")), Some("reddish purple"));
+        assert_eq!(color_name(REFERENCE), None);
     }
 }

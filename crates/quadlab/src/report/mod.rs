@@ -2,6 +2,7 @@
 //! the `quadlab-render` crate (re-exported here as [`atomic`],
 //! [`document`] and [`plot`]) from the data the studies return.
 
+mod curate;
 pub mod error;
 pub mod margins;
 pub mod paper;

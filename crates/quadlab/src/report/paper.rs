@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::paper_figures::{PaperFigure, paper_figures};
+use super::paper_figures::{PaperFigure, PaperFigures, paper_figures};
 use super::{ReportError, write_listed};
 use crate::analysis::stability::SampledDataCheck;
 use crate::analysis::{ChannelMetrics, FlightMetrics};
@@ -415,7 +415,7 @@ pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBu
         euler_case2,
         margins,
     } = study;
-    let figures = paper_figures(runs);
+    let PaperFigures { figures, omitted } = paper_figures(runs);
 
     let mut files = Vec::new();
     // Figures, rendered in parallel.
@@ -501,7 +501,7 @@ pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBu
     )?;
 
     let margins_section = super::margins::paper_section(dir, margins, &mut files)?;
-    let doc = build_document(study, &rendered, margins_section);
+    let doc = build_document(study, &rendered, &omitted, margins_section);
     for (name, text) in [
         ("report.md", render_markdown(&doc)),
         ("report.html", render_html(&doc)),
@@ -514,6 +514,7 @@ pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBu
 fn build_document(
     study: &PaperStudy,
     figures: &[(PaperFigure, String, Vec<u8>)],
+    omitted: &[(usize, String)],
     margins_section: Vec<Block>,
 ) -> Document {
     let PaperStudy {
@@ -595,10 +596,15 @@ fn build_document(
         if case == 3 {
             b.push(case_table(&rs, "psi"));
         }
-        for (f, svg, _) in figures
+        let notes: Vec<String> = omitted
             .iter()
-            .filter(|(f, _, _)| f.stem.starts_with(&format!("case{case}-")))
-        {
+            .filter(|(c, _)| *c == case)
+            .map(|(_, n)| n.clone())
+            .collect();
+        if !notes.is_empty() {
+            b.push(Block::Paragraph(notes.join(" ")));
+        }
+        for (f, svg, _) in figures.iter().filter(|(f, _, _)| f.case == case) {
             b.push(Block::figure(
                 &f.figure,
                 svg.clone(),
