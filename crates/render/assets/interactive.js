@@ -170,8 +170,12 @@
 
   Chart.prototype.isHidden = function (s) { return s.i >= 0 && this.hidden[s.i]; };
 
+  /* Panels share zoom and pan when they share the x label and the x
+     window: a "first 2 s" zoom moves with the other zooms of its figure,
+     not with the full-length panels beside it. */
   Chart.prototype.linked = function (P) {
-    return this.panels.filter(function (Q) { return Q.p.xl === P.p.xl; });
+    var w = String(P.p.win);
+    return this.panels.filter(function (Q) { return Q.p.xl === P.p.xl && String(Q.p.win) === w; });
   };
 
   Chart.prototype.setView = function (P, v0, v1) {

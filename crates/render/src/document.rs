@@ -31,7 +31,8 @@
 //! plant", "holds only on …", PASS/FAIL, any case, markup ignored) is
 //! styled as one: a coloured badge with an icon, the word kept, so it reads
 //! without colour too. Long cells wrap; a table wider than the page
-//! scrolls inside its container.
+//! scrolls inside its container, under a caption that wraps at the page
+//! width; tables of more than eight columns use a smaller type.
 //!
 //! # Anchors
 //!
@@ -670,11 +671,14 @@ code, pre { font-family: ui-monospace, "SFMono-Regular", Menlo, Consolas, "DejaV
 code { background: #f3f4f6; padding: 0.1em 0.35em; border-radius: 4px; }
 pre { background: #f6f8fa; border: 1px solid #d8dee4; border-radius: 6px; padding: 0.85rem 1rem; overflow-x: auto; line-height: 1.45; }
 pre code { background: none; padding: 0; font-size: inherit; }
-.table-wrap { overflow-x: auto; max-width: 100%; margin: 0 0 1.5rem; padding: 1px; }
+.table-wrap { max-width: 100%; margin: 0 0 1.5rem; }
+.table-caption { font-weight: 600; margin: 0 0 0.4rem; font-size: 0.95rem; }
+.table-scroll { overflow-x: auto; max-width: 100%; padding: 1px; }
 table { border-collapse: collapse; margin: 0; font-variant-numeric: tabular-nums; font-size: 0.95rem; }
-caption { caption-side: top; text-align: left; font-weight: 600; padding: 0 0 0.4rem; }
+table.wide { font-size: 0.82rem; }
 th, td { border: 1px solid #c9d1d9; padding: 0.35rem 0.6rem; text-align: left; vertical-align: top; max-width: 24rem; overflow-wrap: break-word; }
-th.num, td.num { white-space: nowrap; }
+table.wide th, table.wide td { padding: 0.3rem 0.4rem; }
+td.num { white-space: nowrap; }
 thead th { background: #eef1f4; border-bottom: 2px solid #8c959f; }
 tbody tr:nth-child(even) { background: #f6f8fa; }
 th.num, td.num { text-align: right; }
@@ -697,7 +701,7 @@ figcaption { margin-top: 0.5rem; font-size: 0.95rem; color: #57606a; text-align:
   main { max-width: none; }
   figure, table, pre, .verdicts { break-inside: avoid; }
   h1, h2, h3 { break-after: avoid; }
-  .table-wrap { overflow: visible; }
+  .table-scroll { overflow: visible; }
   th, td { max-width: none; }
   .anchor { display: none; }
   a { color: inherit; text-decoration: none; }
@@ -874,6 +878,10 @@ fn html_verdicts(out: &mut String, items: &[Verdict]) {
     out.push_str("</ul>\n</section>\n");
 }
 
+/// Tables with more columns than this are set in a smaller type, so the
+/// widest report tables (15 columns) fit a 1280 px window.
+const WIDE_TABLE: usize = 8;
+
 fn html_table(
     out: &mut String,
     number: usize,
@@ -889,17 +897,22 @@ fn html_table(
         .unwrap_or(0)
         .max(1);
     let numeric = numeric_columns(rows, cols);
-    let _ = write!(
-        out,
-        "<div class=\"table-wrap\" id=\"table-{number}\">\n<table>\n"
-    );
+    // The caption sits outside the scrolling box, so it wraps at the page
+    // width even when the table scrolls.
+    let _ = writeln!(out, "<div class=\"table-wrap\" id=\"table-{number}\">");
     if let Some(c) = caption {
         let _ = writeln!(
             out,
-            "<caption><span class=\"label\">Table {number}:</span> {}</caption>",
+            "<p class=\"table-caption\"><span class=\"label\">Table {number}:</span> {}</p>",
             html_inline(&one_line(c))
         );
     }
+    let class = if cols > WIDE_TABLE {
+        " class=\"wide\""
+    } else {
+        ""
+    };
+    let _ = write!(out, "<div class=\"table-scroll\">\n<table{class}>\n");
     if !headers.is_empty() {
         out.push_str("<thead>\n<tr>");
         for (i, &num) in numeric.iter().enumerate() {
@@ -934,7 +947,7 @@ fn html_table(
         }
         out.push_str("</tr>\n");
     }
-    out.push_str("</tbody>\n</table>\n</div>\n");
+    out.push_str("</tbody>\n</table>\n</div>\n</div>\n");
 }
 
 /// Prepares SVG markup for inlining into HTML: drops everything before the

@@ -9,6 +9,7 @@ pub mod paper;
 mod paper_figures;
 pub mod robustness;
 pub mod sweep;
+pub mod verdicts;
 
 pub use error::{ReportError, write_listed};
 pub use quadlab_render::{atomic, document, plot};

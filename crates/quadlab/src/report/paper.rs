@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::paper_figures::{PaperFigure, PaperFigures, paper_figures};
+use super::verdicts;
 use super::{ReportError, write_listed};
 use crate::analysis::stability::SampledDataCheck;
 use crate::analysis::{ChannelMetrics, FlightMetrics};
@@ -27,8 +28,12 @@ use crate::studies::paper::cost::{
 use crate::studies::paper::runs::{PaperRun, VARIANTS};
 use crate::studies::paper::{OpsPerUpdate, PaperStudy};
 use quadlab_render::atomic::write_atomic;
-use quadlab_render::document::{Block, Document, render_html, render_markdown};
+use quadlab_render::document::{Block, Document, render_html, render_markdown, slug};
 use quadlab_render::plot::{render_png, render_svg};
+
+/// The heading of the claims table, where a verdict without a section of
+/// its own links.
+const CLAIMS_HEADING: &str = "The paper's claims, checked";
 
 /// Figure size in pixels.
 const FIGURE_SIZE: (u32, u32) = (1500, 1000);
@@ -148,7 +153,7 @@ fn case_table(runs: &[&PaperRun], main: &str) -> Block {
         headers,
         rows,
         caption: Some(format!(
-            "About the reference: whether {main} entered and stayed in the band of 2 % of the step around its reference, the reference minus the final value, and when it entered the band for good. About the run's own final value (MATLAB stepinfo definitions, from the initial value; settling band 2 %): peak, overshoot, settling time and the final value itself — these describe the shape of a response, not whether it reached the target. Then the overshoot-peak count, the longest stepinfo settling time over all regulated states, the largest rotor speed the commands need (mixer without limits) against the vehicle's ω_max, the share of control updates whose command no rotor within [ω_min, ω_max] can give, and the control effort ∫‖U − U_hover‖² dt. A diverged flight has no figures."
+            "About the reference: whether {main} entered and stayed in the band of 2 % of the step around its reference, the reference minus the final value, and when it entered the band for good. About the run's own final value (MATLAB stepinfo definitions, from the initial value; settling band 2 %): peak, overshoot, settling time and the final value itself — these describe the shape of a response, not whether it reached the target. Then the overshoot-peak count, the longest stepinfo settling time over all regulated states, the largest rotor speed the commands need (mixer without limits) against the vehicle's ω_max, the share of control updates whose command no rotor within [ω_min, ω_max] can give, and the control effort ∫‖U − U_hover‖² dt (a mixed unit: N² s from the thrust u1 plus N² m² s from the torques u2–u4). A diverged flight has no figures."
         )),
     }
 }
@@ -535,7 +540,7 @@ fn build_document(
         )),
         Block::Heading {
             level: 2,
-            text: "The paper's claims, checked".to_string(),
+            text: CLAIMS_HEADING.to_string(),
         },
         Block::Paragraph(format!(
             "A value claim holds within {:.0} % of the paper's number, a time claim within {:.0} %; \"no overshoot\" means below the 2 % settling band. A flight that diverged never supports a claim. Settling times and final values quoted for the paper's claims are the MATLAB stepinfo figures, about the run's own final value (what the paper reports); whether a flight reached its reference is in the case tables. \"With rotor limits\" is the verdict on the same flights with the rotors limited to what the vehicle can give; \"beyond the rotors\" names the flights the claim rests on whose commands no rotor within [ω_min, ω_max] can give. Where the paper's LQR numbers are those of the reference injection (case 1: z settles at 0.34), the injection variant is the one checked; elsewhere \"LQR\" is the tracking law.",
@@ -551,6 +556,7 @@ fn build_document(
                 "nonlinear plant",
                 "verdict",
                 "with rotor limits",
+                "verdict with rotor limits",
                 "beyond the rotors",
             ]
             .map(str::to_string)
@@ -565,7 +571,8 @@ fn build_document(
                         c.linear.clone(),
                         c.nonlinear.clone(),
                         format!("**{}**", c.verdict.label()),
-                        format!("**{}** ({})", c.verdict_with_limits.label(), c.with_limits),
+                        c.with_limits.clone(),
+                        format!("**{}**", c.verdict_with_limits.label()),
                         if c.beyond_rotors.is_empty() {
                             "within the rotors".to_string()
                         } else {
@@ -660,6 +667,30 @@ fn build_document(
         "Controllers compared: {}. Trajectories: `case<N>/<plant>-<controller>.csv`; every number of this report is in `metrics.json`.",
         VARIANTS.map(|v| v.label()).join(", ")
     )));
+    let claims_anchor = slug(CLAIMS_HEADING);
+    let summary = claims
+        .iter()
+        .map(|c| {
+            verdicts::line(
+                format!(
+                    "{} ({}; with rotor limits: {})",
+                    c.claim,
+                    c.section,
+                    c.verdict_with_limits.label()
+                ),
+                c.verdict.label(),
+                &b,
+                &claims_anchor,
+            )
+        })
+        .collect();
+    b.splice(
+        0..0,
+        [
+            Block::Verdicts(summary),
+            verdicts::errata_sentence("results/paper"),
+        ],
+    );
     Document {
         title: "quadlab: reproduction of the PID vs LQR quadrotor study".to_string(),
         blocks: b,

@@ -7,11 +7,12 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::verdicts;
 use super::{ReportError, write_listed};
 use crate::analysis::ChannelMetrics;
 use crate::flight::trajectory_csv;
 use crate::model::state::{STATE_NAMES, STATE_UNITS, idx};
-use crate::report::document::{Block, Document, render_html, render_markdown};
+use crate::report::document::{Block, Document, render_html, render_markdown, slug};
 use crate::report::plot::{Figure, Panel, Series, render_png, render_svg};
 use crate::scenario::presets::ROBUSTNESS_PRESETS;
 use crate::sim::RunStatus;
@@ -19,6 +20,10 @@ use crate::studies::robustness::factors::{FACTORS, Factor, FactorRun, wilson};
 use crate::studies::robustness::{
     CONTROLLERS, RobustnessRun, RobustnessStudy, SWEEPS, pooled_rate, robustness_verdict,
 };
+use quadlab_render::palette;
+
+/// The section of the Monte Carlo rates the robustness verdicts rest on.
+const MONTE_CARLO_HEADING: &str = "Monte Carlo: the same scenarios under parameter uncertainty";
 
 /// Figure size in pixels.
 const FIGURE_SIZE: (u32, u32) = (1500, 1000);
@@ -34,19 +39,37 @@ struct Record<'a> {
     metrics: &'a crate::analysis::FlightMetrics,
 }
 
-fn color(controller: &str) -> usize {
-    CONTROLLERS
-        .iter()
-        .position(|c| *c == controller)
-        .unwrap_or(0)
+/// The flights are all on the nonlinear plant: its stroke in every figure.
+const PLANT: &str = "nonlinear";
+
+/// `y` of `r` against time in its controller's palette style, marked where
+/// the flight diverged.
+fn styled(r: &RobustnessRun, y: Vec<f64>) -> Series {
+    let s = Series::new(
+        r.controller.to_uppercase(),
+        r.result.trajectory.t.clone(),
+        y,
+    )
+    .with_style(palette::style(r.controller, PLANT));
+    match r.result.status {
+        RunStatus::Diverged { time, .. } => s.with_marker_at(time, format!("diverged {time:.2} s")),
+        RunStatus::Completed => s,
+    }
 }
 
-fn label(r: &RobustnessRun) -> String {
-    let base = r.controller.to_uppercase();
-    match r.result.status {
-        RunStatus::Diverged { time, .. } => format!("{base} (div. {time:.2} s)"),
-        RunStatus::Completed => base,
-    }
+/// "PID blue, LQR vermillion, …" from the palette.
+fn colours() -> String {
+    CONTROLLERS
+        .iter()
+        .map(|c| {
+            format!(
+                "{} {}",
+                c.to_uppercase(),
+                palette::color_name(palette::controller_color(c)).unwrap_or("in its own colour")
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn state_panel(runs: &[&RobustnessRun], index: usize) -> Panel {
@@ -61,14 +84,7 @@ fn state_panel(runs: &[&RobustnessRun], index: usize) -> Panel {
         y_label: format!("{} [{}]", STATE_NAMES[index], STATE_UNITS[index]),
         series: runs
             .iter()
-            .map(|r| {
-                Series::new(
-                    label(r),
-                    r.result.trajectory.t.clone(),
-                    r.result.trajectory.state(index),
-                )
-                .with_color(color(r.controller))
-            })
+            .map(|r| styled(r, r.result.trajectory.state(index)))
             .collect(),
         hlines: reference,
         x_range: None,
@@ -83,11 +99,7 @@ fn rotor_panel(runs: &[&RobustnessRun]) -> Panel {
         y_label: "omega1 [rad/s]".to_string(),
         series: runs
             .iter()
-            .map(|r| {
-                let w = r.result.trajectory.omega.iter().map(|o| o[0]).collect();
-                Series::new(label(r), r.result.trajectory.t.clone(), w)
-                    .with_color(color(r.controller))
-            })
+            .map(|r| styled(r, r.result.trajectory.omega.iter().map(|o| o[0]).collect()))
             .collect(),
         hlines: runs
             .first()
@@ -191,7 +203,7 @@ fn table(runs: &[&RobustnessRun]) -> Block {
         .to_vec(),
         rows,
         caption: Some(
-            "Per controller: spectral radius of the zero-order-hold loop at the control period (design model), outcome, x/y/z figures: reached or missed the band around the reference (2 % of a step; 0.05 m for a held position) with the steady-state error, then the stepinfo figures about the channel's own final value (os = overshoot, ts = 2 % settling time); a diverged flight has no figures, peak tilt (angle between body z and the vertical, acos(cos φ cos θ)), share of control updates the mixer had to clamp, peak commanded rotor speed, ∫‖U − U_hover‖² dt. Metrics use the true state."
+            "Per controller: spectral radius of the zero-order-hold loop at the control period (design model), outcome, x/y/z figures: reached or missed the band around the reference (2 % of a step; 0.05 m for a held position) with the steady-state error, then the stepinfo figures about the channel's own final value (os = overshoot, ts = 2 % settling time); a diverged flight has no figures, peak tilt (angle between body z and the vertical, acos(cos φ cos θ)), share of control updates the mixer had to clamp, peak commanded rotor speed, control effort ∫‖U − U_hover‖² dt (a mixed unit: N² s from the thrust plus N² m² s from the torques). Metrics use the true state."
                 .to_string(),
         ),
     }
@@ -260,9 +272,16 @@ fn factor_blocks(name: &str, runs: &[FactorRun]) -> Vec<Block> {
 /// written.
 pub fn write(dir: &Path, study: &RobustnessStudy) -> Result<Vec<PathBuf>, ReportError> {
     let runs = &study.runs;
+    let mut sweep_figures = Vec::new();
     for sw in &study.sweeps {
         let folder = dir.join("sweeps").join(sw.name);
-        super::sweep::write_figures(&sw.meta, &sw.finished.rows, &sw.finished.groups, &folder)?;
+        let figs = super::sweep::render_figures(
+            &sw.meta,
+            &sw.finished.rows,
+            &sw.finished.groups,
+            &folder,
+        )?;
+        sweep_figures.push((sw, figs));
     }
     let mut files = Vec::new();
     let names: Vec<&str> = ROBUSTNESS_PRESETS.iter().map(|(n, _)| *n).collect();
@@ -345,13 +364,14 @@ pub fn write(dir: &Path, study: &RobustnessStudy) -> Result<Vec<PathBuf>, Report
             svg.clone(),
             format!("figures/{name}.svg"),
             format!(
-                "{name}: PID (blue), LQR (orange), DLQR (green) on the nonlinear plant; \"div.\" marks a flight that diverged at that time."
+                "{name}: {} on the nonlinear plant (dashed, its stroke in every figure); a ringed dot marks where a flight diverged, with the time in the legend.",
+                colours()
             ),
         ));
     }
     blocks.push(Block::Heading {
         level: 2,
-        text: "Monte Carlo: the same scenarios under parameter uncertainty".to_string(),
+        text: MONTE_CARLO_HEADING.to_string(),
     });
     blocks.push(Block::Paragraph(format!(
         "Each example is also swept (`sweeps/<name>.toml`, {} configs): every sample draws a plant around the scenario's parameters and, where the scenario has turbulence or sensor noise, its own realization of them; every controller flies the same samples. A flight succeeds when it completes and every referenced channel enters and stays in its band around the reference (2 % of a step; for a held channel the scenario's `[success]` band, default 0.05 m and 2°). Rates carry their 95 % Wilson score interval. Full results: `sweeps/<name>/flights.csv`, `summary.json` and figures.",
@@ -384,6 +404,17 @@ pub fn write(dir: &Path, study: &RobustnessStudy) -> Result<Vec<PathBuf>, Report
             .collect(),
         caption: Some("Success rates of the example sweeps.".to_string()),
     });
+    for (sw, figs) in &sweep_figures {
+        blocks.push(Block::Heading {
+            level: 3,
+            text: format!("Sweep {}", sw.name),
+        });
+        blocks.extend(super::sweep::figure_blocks(
+            figs,
+            &sw.meta,
+            &format!("sweeps/{}/", sw.name),
+        ));
+    }
     blocks.extend(super::margins::robustness_section(
         &crate::model::QuadParams::default(),
     )?);
@@ -409,21 +440,34 @@ pub fn write(dir: &Path, study: &RobustnessStudy) -> Result<Vec<PathBuf>, Report
         })
         .collect();
     let pid = pooled_rate(&study.sweeps, "pid");
+    let mut claims = Vec::new();
     for lqr in ["lqr", "dlqr"] {
         let r = pooled_rate(&study.sweeps, lqr);
         let verdict = match robustness_verdict(&r, &pid) {
-            Some(true) => "**holds**",
-            Some(false) => "**does not hold**",
-            None => "**undecided** (the intervals overlap)",
+            Some(true) => "holds",
+            Some(false) => "does not hold",
+            None => "undecided (the intervals overlap)",
         };
-        bullets.push(format!(
-            "\"LQR is more robust than PID\" (paper I, VII), {} against PID: {verdict} — {} vs {}.",
-            lqr.to_uppercase(),
-            r,
-            pid
-        ));
+        let claim = format!(
+            "\"LQR is more robust than PID\" (paper I, VII), {} against PID",
+            lqr.to_uppercase()
+        );
+        bullets.push(format!("{claim}: **{verdict}** — {r} vs {pid}."));
+        claims.push((format!("{claim}: pooled success {r} vs {pid}"), verdict));
     }
     blocks.push(Block::Bullets(bullets));
+    let fallback = slug(MONTE_CARLO_HEADING);
+    let summary = claims
+        .into_iter()
+        .map(|(claim, verdict)| verdicts::line(claim, verdict, &blocks, &fallback))
+        .collect();
+    blocks.splice(
+        0..0,
+        [
+            Block::Verdicts(summary),
+            verdicts::errata_sentence("results/robustness"),
+        ],
+    );
     let doc = Document {
         title: "quadlab: robustness of the paper's controllers".to_string(),
         blocks,

@@ -1,4 +1,5 @@
-//! Sweep figures (SVG and PNG through [`crate::report::plot`]):
+//! Sweep figures (SVG and PNG through [`crate::report::plot`]) and the
+//! sweep's `report.md` / `report.html` (success table, interactive figures):
 //! - `distributions[-level<l>]`: per metric, the empirical CDF of each
 //!   controller drawn as a step line; the fraction is of *all* flights of
 //!   the group, so a controller whose flights diverge or never settle tops
@@ -6,28 +7,36 @@
 //! - `trajectories[-level<l>]`: z over time of the kept samples, one panel
 //!   per controller;
 //! - `success-vs-level` (when the config has several levels): success rate
-//!   (solid) and completed rate (dashed) against the uncertainty scale.
+//!   (solid) and completed rate (dashed) against the uncertainty scale;
+//!
+//! every controller in its palette colour ([`controller_color`]), the same
+//! as in the paper and robustness figures.
 
 use std::path::Path;
 
 use crate::analysis::read_signal;
 use crate::report::atomic::write_atomic;
+use crate::report::document::{Block, Document, render_html, render_markdown};
 use crate::report::plot::{Figure, LineStyle, Panel, Series, render_png, render_svg};
+use crate::studies::robustness::factors::wilson;
 use crate::studies::sweep::output::{SweepMeta, TRAJECTORIES, io_err};
 use crate::studies::sweep::row::{FlightRow, FlightStatus, metric_index};
 use crate::studies::sweep::summary::Group;
 use crate::studies::sweep::{Finished, SweepError};
+use quadlab_render::palette::controller_color;
 
 /// Pixel size of every figure.
 pub const FIGURE_SIZE: (u32, u32) = (1200, 800);
 
-/// Metrics shown in the distribution figure: (column, axis label).
+/// Metrics shown in the distribution figure: (column, axis label). The
+/// control effort is ∫‖U − U_hover‖² dt over the thrust (N) and the three
+/// torques (N m), hence its mixed unit.
 pub const DISTRIBUTION_METRICS: [(&str, &str); 6] = [
     ("z_settling_time_to_ref", "z settling time to reference [s]"),
     ("z_overshoot", "z overshoot [%]"),
     ("z_iae", "z IAE [m s]"),
     ("settling_time_max", "max settling time [s]"),
-    ("control_effort", "control effort"),
+    ("control_effort", "control effort [N² s + N² m² s]"),
     ("peak_rotor_speed", "peak rotor speed [rad/s]"),
 ];
 
@@ -80,8 +89,7 @@ pub fn figures(
                 let m = metric_index(metric)?;
                 let series = names
                     .iter()
-                    .enumerate()
-                    .map(|(c, name)| {
+                    .map(|name| {
                         let group: Vec<&FlightRow> = rows
                             .iter()
                             .filter(|r| r.level == level && r.controller == *name)
@@ -92,7 +100,7 @@ pub fn figures(
                             .filter_map(|r| r.metrics[m])
                             .collect();
                         let (x, y) = ecdf_series(&v, group.len());
-                        Series::new(name.clone(), x, y).with_color(c)
+                        Series::new(name.clone(), x, y).with_color(controller_color(name))
                     })
                     .collect();
                 Some(Panel {
@@ -105,6 +113,9 @@ pub fn figures(
                     log_x: false,
                 })
             })
+            // A metric no completed flight has (e.g. no flight settled)
+            // would be an empty frame.
+            .filter(Panel::has_data)
             .collect();
         out.push((
             format!("distributions{}", level_suffix(meta, level)),
@@ -136,8 +147,8 @@ pub fn figures(
                                 read_signal(&dir.join(TRAJECTORIES).join(file), "t [s]", "z [m]")
                                     .ok()?;
                             Some(
-                                Series::new(format!("sample {sample}"), t, z)
-                                    .with_color(sample as usize),
+                                Series::new(format!("{name} samples"), t, z)
+                                    .with_color(controller_color(name)),
                             )
                         })
                         .collect();
@@ -167,7 +178,7 @@ pub fn figures(
     }
     if meta.levels.len() > 1 {
         let mut series = Vec::new();
-        for (c, name) in names.iter().enumerate() {
+        for name in names {
             let g: Vec<&Group> = groups.iter().filter(|g| g.controller == *name).collect();
             let x: Vec<f64> = g.iter().map(|g| g.scale).collect();
             series.push(
@@ -176,7 +187,7 @@ pub fn figures(
                     x.clone(),
                     g.iter().map(|g| g.success_rate).collect(),
                 )
-                .with_color(c),
+                .with_color(controller_color(name)),
             );
             series.push(
                 Series::new(
@@ -184,7 +195,7 @@ pub fn figures(
                     x,
                     g.iter().map(|g| g.completed_rate).collect(),
                 )
-                .with_color(c)
+                .with_color(controller_color(name))
                 .with_dash(LineStyle::Dashed),
             );
         }
@@ -209,32 +220,157 @@ pub fn figures(
 }
 
 /// Finishes a sweep folder ([`crate::studies::sweep::finish`]: sorted
-/// `flights.csv`, `summary.json`) and draws its figures; returns the
-/// finished sweep and the figure stems written.
+/// `flights.csv`, `summary.json`) and draws its figures and report; returns
+/// the finished sweep and the figure stems written.
 pub fn finish(out: &Path, meta: &SweepMeta) -> Result<(Finished, Vec<String>), SweepError> {
     let done = crate::studies::sweep::finish(out, meta)?;
     let figures = write_figures(meta, &done.rows, &done.groups, out)?;
     Ok((done, figures))
 }
 
-/// Renders and writes every figure to `dir/figures/`.
+/// One rendered sweep figure.
+#[derive(Debug, Clone)]
+pub struct SweepFigure {
+    /// File stem under `figures/`.
+    pub stem: String,
+    /// The figure model (embedded, interactive, in HTML reports).
+    pub figure: Figure,
+    /// Its SVG.
+    pub svg: String,
+}
+
+/// Renders every figure and writes it (SVG and PNG) to `dir/figures/`.
+pub fn render_figures(
+    meta: &SweepMeta,
+    rows: &[FlightRow],
+    groups: &[Group],
+    dir: &Path,
+) -> Result<Vec<SweepFigure>, SweepError> {
+    let mut written = Vec::new();
+    for (stem, figure) in figures(meta, rows, groups, dir) {
+        let svg =
+            render_svg(&figure, FIGURE_SIZE).map_err(|e| io_err(format!("figure {stem}"), e))?;
+        let png =
+            render_png(&figure, FIGURE_SIZE).map_err(|e| io_err(format!("figure {stem}"), e))?;
+        for (ext, bytes) in [("svg", svg.as_bytes()), ("png", png.as_slice())] {
+            let path = dir.join("figures").join(format!("{stem}.{ext}"));
+            write_atomic(&path, bytes).map_err(|e| io_err(path.display(), e))?;
+        }
+        written.push(SweepFigure { stem, figure, svg });
+    }
+    Ok(written)
+}
+
+/// What a sweep figure shows, from its stem.
+fn caption(stem: &str, meta: &SweepMeta) -> String {
+    let level = |s: &str| {
+        s.rsplit_once("-level")
+            .and_then(|(_, l)| l.parse::<usize>().ok())
+            .and_then(|l| meta.levels.get(l))
+            .map_or(String::new(), |v| format!(", uncertainty scale {v}"))
+    };
+    let colours = "each controller in its palette colour, as in every report";
+    if stem.starts_with("distributions") {
+        format!(
+            "Empirical distribution of each metric over the completed flights{}: the fraction is of all flights of the controller, so one whose flights diverge or never settle tops out below 1 (dashed line); {colours}. Control effort is ∫‖U − U_hover‖² dt over thrust and torques, so its unit mixes N² s and N² m² s. A metric no flight has is not drawn.",
+            level(stem)
+        )
+    } else if stem.starts_with("trajectories") {
+        format!(
+            "Altitude z of the first kept samples{}, one panel per controller; {colours}.",
+            level(stem)
+        )
+    } else {
+        format!(
+            "Success rate (solid) and completed rate (dashed) against the uncertainty scale; {colours}."
+        )
+    }
+}
+
+/// The figures as interactive report blocks; `prefix` is the folder of
+/// the figure files relative to the report (`""` for the sweep's own).
+pub fn figure_blocks(figures: &[SweepFigure], meta: &SweepMeta, prefix: &str) -> Vec<Block> {
+    figures
+        .iter()
+        .map(|f| {
+            Block::figure(
+                &f.figure,
+                f.svg.clone(),
+                format!("{prefix}figures/{}.svg", f.stem),
+                caption(&f.stem, meta),
+            )
+        })
+        .collect()
+}
+
+/// The success table of a sweep, one row per controller and level.
+pub fn groups_table(groups: &[Group]) -> Block {
+    Block::Table {
+        headers: [
+            "controller",
+            "uncertainty scale",
+            "flights",
+            "success (95 % Wilson interval)",
+            "completed %",
+            "diverged",
+        ]
+        .map(str::to_string)
+        .to_vec(),
+        rows: groups
+            .iter()
+            .map(|g| {
+                vec![
+                    g.controller.clone(),
+                    format!("{}", g.scale),
+                    g.flights.to_string(),
+                    wilson(g.successes, g.flights).to_string(),
+                    format!("{:.0}", 100.0 * g.completed_rate),
+                    g.diverged.to_string(),
+                ]
+            })
+            .collect(),
+        caption: Some(
+            "A flight succeeds when it completes and every referenced channel enters and stays in its band around the reference.".to_string(),
+        ),
+    }
+}
+
+/// Renders and writes every figure to `dir/figures/` and the sweep's
+/// `report.md` and `report.html` (the success table and the figures,
+/// interactive in HTML). Returns the figure stems.
 pub fn write_figures(
     meta: &SweepMeta,
     rows: &[FlightRow],
     groups: &[Group],
     dir: &Path,
 ) -> Result<Vec<String>, SweepError> {
-    let mut written = Vec::new();
-    for (stem, fig) in figures(meta, rows, groups, dir) {
-        let svg = render_svg(&fig, FIGURE_SIZE).map_err(|e| io_err(format!("figure {stem}"), e))?;
-        let png = render_png(&fig, FIGURE_SIZE).map_err(|e| io_err(format!("figure {stem}"), e))?;
-        for (ext, bytes) in [("svg", svg.as_bytes()), ("png", png.as_slice())] {
-            let path = dir.join("figures").join(format!("{stem}.{ext}"));
-            write_atomic(&path, bytes).map_err(|e| io_err(path.display(), e))?;
-        }
-        written.push(stem);
+    let figures = render_figures(meta, rows, groups, dir)?;
+    let mut blocks = vec![
+        Block::Paragraph(format!(
+            "{} samples × {} controllers ({}) × {} uncertainty levels on the {} plant, {} s per flight (config hash `{}`). Every row of `flights.csv` is one flight; `summary.json` has the statistics of every metric.",
+            meta.config.samples,
+            meta.config.controllers.len(),
+            meta.config.controllers.join(", "),
+            meta.levels.len(),
+            meta.plant,
+            meta.duration,
+            meta.config_hash
+        )),
+        groups_table(groups),
+    ];
+    blocks.extend(figure_blocks(&figures, meta, ""));
+    let doc = Document {
+        title: "quadlab sweep".to_string(),
+        blocks,
+    };
+    for (name, text) in [
+        ("report.md", render_markdown(&doc)),
+        ("report.html", render_html(&doc)),
+    ] {
+        let path = dir.join(name);
+        write_atomic(&path, text.as_bytes()).map_err(|e| io_err(path.display(), e))?;
     }
-    Ok(written)
+    Ok(figures.into_iter().map(|f| f.stem).collect())
 }
 
 #[cfg(test)]
