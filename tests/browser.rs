@@ -8,6 +8,8 @@
 //! * clicking a legend entry hides that series, zooming one panel zooms
 //!   the panels linked to it, and hovering reads out values (the page's
 //!   `#selftest` hook records the results in `<pre id="qf-selftest">`),
+//! * every line of the verdict summary links to an id of the page, and the
+//!   links to docs/ERRATA.md resolve from the default output folder,
 //! * a 1280 px wide screenshot is not blank.
 //!
 //! Chromium is found as `$QUADLAB_CHROMIUM`, else `chromium`,
@@ -112,9 +114,29 @@ fn attribute<'a>(dom: &'a str, attr: &str) -> Option<&'a str> {
     Some(&dom[start..start + dom[start..].find('"')?])
 }
 
+/// The `href`s of the verdict summary's links in `dom`: in-page anchors
+/// (without `#`) and other targets.
+fn verdict_links(dom: &str) -> (Vec<String>, Vec<String>) {
+    let Some(start) = dom.find("class=\"verdicts\"") else {
+        return (Vec::new(), Vec::new());
+    };
+    let section = &dom[start..start + dom[start..].find("</section>").unwrap()];
+    let mut anchors = Vec::new();
+    let mut others = Vec::new();
+    for part in section.split("href=\"").skip(1) {
+        let href = &part[..part.find('"').unwrap()];
+        match href.strip_prefix('#') {
+            Some(a) => anchors.push(a.to_string()),
+            None => others.push(href.to_string()),
+        }
+    }
+    (anchors, others)
+}
+
 /// Loads `html` in Chromium and checks it; `figures` is the number of
-/// interactive figures the page must draw.
-fn check_page(browser: &Path, html: &Path, figures: usize, tag: &str) {
+/// interactive figures the page must draw, `verdicts` the least number of
+/// lines its verdict summary must have (each linking to an id of the page).
+fn check_page(browser: &Path, html: &Path, figures: usize, verdicts: usize, tag: &str) {
     let work = temp_dir(&format!("chromium-{tag}"));
     let url = format!("file://{}", html.canonicalize().unwrap().display());
 
@@ -182,6 +204,23 @@ fn check_page(browser: &Path, html: &Path, figures: usize, tag: &str) {
     }
     assert_eq!(v["ok"], true, "{tag}: {v}");
 
+    // The verdict summary: every line links to a section that exists.
+    let (anchors, others) = verdict_links(&dom);
+    assert!(
+        anchors.len() >= verdicts,
+        "{tag}: {} verdict links, expected at least {verdicts}",
+        anchors.len()
+    );
+    for a in &anchors {
+        assert!(
+            dom.contains(&format!("id=\"{a}\"")),
+            "{tag}: the verdict summary links to #{a}, which is no id of the page"
+        );
+    }
+    for o in &others {
+        assert!(!o.trim().is_empty(), "{tag}: empty verdict link");
+    }
+
     // 2. A screenshot 1280 px wide is not blank.
     let png = work.join("screenshot.png");
     let o = chromium(
@@ -209,6 +248,29 @@ fn check_page(browser: &Path, html: &Path, figures: usize, tag: &str) {
         png.display(),
         colours.len()
     );
+}
+
+/// The report's links to the errata resolve, lexically, to `docs/ERRATA.md`
+/// of this repository from the command's default output folder `default_out`.
+fn errata_link_resolves(html: &Path, default_out: &str) {
+    let page = std::fs::read_to_string(html).unwrap();
+    let (_, others) = verdict_links(&page);
+    assert!(!others.is_empty(), "{default_out}: no link to the errata");
+    for link in others {
+        let mut at = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(default_out);
+        for part in link.split('/') {
+            match part {
+                ".." => assert!(at.pop(), "{link} climbs out of the repository"),
+                "." | "" => {}
+                p => at.push(p),
+            }
+        }
+        assert!(
+            at.is_file(),
+            "{default_out}/report.html links to {link}, but {} does not exist",
+            at.display()
+        );
+    }
 }
 
 /// A small report: verdicts, a table with verdict cells, two figures.
@@ -288,7 +350,7 @@ fn small_report_works_in_chromium() {
     let dir = temp_dir("browser-small-report");
     let html = dir.join("report.html");
     std::fs::write(&html, render_html(&small_report())).unwrap();
-    check_page(&b, &html, 2, "small");
+    check_page(&b, &html, 2, 2, "small");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -307,7 +369,15 @@ fn paper_report_works_in_chromium() {
     // Per case: translational, rotational, inputs and rotor speeds; and
     // the three margin figures.
     assert!(figures >= 12, "{figures} interactive figures");
-    check_page(&b, &html, figures, "paper");
+    let claims = std::fs::read_to_string(dir.join("metrics.json"))
+        .map(|j| serde_json::from_str::<serde_json::Value>(&j).unwrap())
+        .unwrap()["claims"]
+        .as_array()
+        .unwrap()
+        .len();
+    assert!(claims > 0);
+    check_page(&b, &html, figures, claims, "paper");
+    errata_link_resolves(&html, "results/paper");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -324,6 +394,7 @@ fn robustness_report_works_in_chromium() {
         .matches("class=\"qf-data\"")
         .count();
     assert!(figures >= 4, "{figures} interactive figures");
-    check_page(&b, &html, figures, "robustness");
+    check_page(&b, &html, figures, 2, "robustness");
+    errata_link_resolves(&html, "results/robustness");
     let _ = std::fs::remove_dir_all(&dir);
 }

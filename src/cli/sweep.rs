@@ -143,7 +143,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     );
     print_groups(&finished.groups);
     println!(
-        "wrote {}/flights.csv, summary.json, sweep.json and {} figures",
+        "wrote {}/flights.csv, summary.json, sweep.json, report.md, report.html and {} figures",
         out.display(),
         figures.len()
     );

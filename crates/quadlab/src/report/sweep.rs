@@ -102,6 +102,9 @@ pub fn figures(
                         let (x, y) = ecdf_series(&v, group.len());
                         Series::new(name.clone(), x, y).with_color(controller_color(name))
                     })
+                    // A controller without a value has no curve (and no
+                    // legend entry); the title names those never completing.
+                    .filter(|s| !s.x.is_empty())
                     .collect();
                 Some(Panel {
                     title: (*metric).to_string(),
@@ -117,11 +120,27 @@ pub fn figures(
             // would be an empty frame.
             .filter(Panel::has_data)
             .collect();
+        let never: Vec<&str> = names
+            .iter()
+            .filter(|name| {
+                !rows.iter().any(|r| {
+                    r.level == level
+                        && r.controller == **name
+                        && r.status == FlightStatus::Completed
+                })
+            })
+            .map(String::as_str)
+            .collect();
+        let never = if never.is_empty() {
+            String::new()
+        } else {
+            format!("; no flight of {} completed", never.join(", "))
+        };
         out.push((
             format!("distributions{}", level_suffix(meta, level)),
             Figure {
                 title: format!(
-                    "Metric distributions over {} samples{}",
+                    "Metric distributions over {} samples{}{never}",
                     meta.config.samples,
                     level_title(meta, level)
                 ),
@@ -131,7 +150,7 @@ pub fn figures(
         ));
         let kept = meta.config.keep_trajectories.min(meta.config.samples);
         if kept > 0 {
-            let panels = names
+            let panels: Vec<Panel> = names
                 .iter()
                 .enumerate()
                 .map(|(c, name)| {
@@ -162,6 +181,7 @@ pub fn figures(
                         log_x: false,
                     }
                 })
+                .filter(Panel::has_data)
                 .collect();
             out.push((
                 format!("trajectories{}", level_suffix(meta, level)),
@@ -239,15 +259,32 @@ pub struct SweepFigure {
     pub svg: String,
 }
 
-/// Renders every figure and writes it (SVG and PNG) to `dir/figures/`.
+/// The rendered figures of a sweep, and the stems of those left out
+/// because they had nothing to show (no completed flight has any of the
+/// metrics, no trajectory was kept).
+#[derive(Debug, Clone, Default)]
+pub struct SweepFigures {
+    /// The figures drawn.
+    pub figures: Vec<SweepFigure>,
+    /// Stems of the figures without data, not written.
+    pub omitted: Vec<String>,
+}
+
+/// Renders every figure that has data and writes it (SVG and PNG) to
+/// `dir/figures/`.
 pub fn render_figures(
     meta: &SweepMeta,
     rows: &[FlightRow],
     groups: &[Group],
     dir: &Path,
-) -> Result<Vec<SweepFigure>, SweepError> {
+) -> Result<SweepFigures, SweepError> {
     let mut written = Vec::new();
+    let mut omitted = Vec::new();
     for (stem, figure) in figures(meta, rows, groups, dir) {
+        if figure.shown_panels().next().is_none() {
+            omitted.push(stem);
+            continue;
+        }
         let svg =
             render_svg(&figure, FIGURE_SIZE).map_err(|e| io_err(format!("figure {stem}"), e))?;
         let png =
@@ -258,7 +295,10 @@ pub fn render_figures(
         }
         written.push(SweepFigure { stem, figure, svg });
     }
-    Ok(written)
+    Ok(SweepFigures {
+        figures: written,
+        omitted,
+    })
 }
 
 /// What a sweep figure shows, from its stem.
@@ -289,8 +329,9 @@ fn caption(stem: &str, meta: &SweepMeta) -> String {
 
 /// The figures as interactive report blocks; `prefix` is the folder of
 /// the figure files relative to the report (`""` for the sweep's own).
-pub fn figure_blocks(figures: &[SweepFigure], meta: &SweepMeta, prefix: &str) -> Vec<Block> {
-    figures
+pub fn figure_blocks(figures: &SweepFigures, meta: &SweepMeta, prefix: &str) -> Vec<Block> {
+    let mut blocks: Vec<Block> = figures
+        .figures
         .iter()
         .map(|f| {
             Block::figure(
@@ -300,7 +341,19 @@ pub fn figure_blocks(figures: &[SweepFigure], meta: &SweepMeta, prefix: &str) ->
                 caption(&f.stem, meta),
             )
         })
-        .collect()
+        .collect();
+    if !figures.omitted.is_empty() {
+        blocks.push(Block::Paragraph(format!(
+            "Not drawn, for want of data (no completed flight has any of its metrics, or no trajectory was kept): {}.",
+            figures
+                .omitted
+                .iter()
+                .map(|s| format!("`{s}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    blocks
 }
 
 /// The success table of a sweep, one row per controller and level.
@@ -370,7 +423,7 @@ pub fn write_figures(
         let path = dir.join(name);
         write_atomic(&path, text.as_bytes()).map_err(|e| io_err(path.display(), e))?;
     }
-    Ok(figures.into_iter().map(|f| f.stem).collect())
+    Ok(figures.figures.into_iter().map(|f| f.stem).collect())
 }
 
 #[cfg(test)]
