@@ -88,13 +88,16 @@ fn styles_sentence() -> String {
     )
 }
 
+/// Draws a kind of figure's panels for a set of flights.
+type PanelsOf = Box<dyn Fn(&[&PaperRun]) -> Vec<Panel>>;
+
 /// One kind of figure of a case: what it shows and how to draw its panels
 /// for a set of flights.
 struct Kind {
     name: &'static str,
     title: String,
     paper: String,
-    panels: Box<dyn Fn(&[&PaperRun]) -> Vec<Panel>>,
+    panels: PanelsOf,
 }
 
 fn state_panel(runs: &[&PaperRun], index: usize) -> Panel {
@@ -118,7 +121,7 @@ fn state_panel(runs: &[&PaperRun], index: usize) -> Panel {
     }
 }
 
-fn states(indices: &'static [usize]) -> Box<dyn Fn(&[&PaperRun]) -> Vec<Panel>> {
+fn states(indices: &'static [usize]) -> PanelsOf {
     Box::new(move |runs| indices.iter().map(|i| state_panel(runs, *i)).collect())
 }
 
