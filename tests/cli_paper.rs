@@ -66,17 +66,26 @@ fn paper_writes_everything_with_the_key_numbers() {
             }
         }
     }
-    for stem in [
+    // Case 1's rotational states stay zero and case 3's translational
+    // response is case 1's: both are left out, and the report says why.
+    // In case 2 the nonlinear flights tumble, so each plant has its own
+    // figures.
+    let stems = [
         "case1-translational",
-        "case1-rotational",
-        "case2-translational",
-        "case2-rotational",
-        "case3-translational",
-        "case3-yaw",
         "case1-inputs",
-        "case2-inputs",
+        "case2-translational-linear",
+        "case2-translational-nonlinear",
+        "case2-rotational-linear",
+        "case2-rotational-nonlinear",
+        "case2-inputs-linear",
+        "case2-inputs-nonlinear",
+        "case3-yaw",
         "case3-inputs",
-    ] {
+    ];
+    for stem in ["case1-rotational", "case3-translational"] {
+        assert!(!out.join(format!("figures/{stem}.svg")).exists(), "{stem}");
+    }
+    for stem in stems {
         let svg = std::fs::read_to_string(out.join(format!("figures/{stem}.svg"))).unwrap();
         assert!(svg.contains("<svg") && svg.contains("time [s]"), "{stem}");
         let png = std::fs::read(out.join(format!("figures/{stem}.png"))).unwrap();
@@ -87,11 +96,15 @@ fn paper_writes_everything_with_the_key_numbers() {
     assert!(!html.contains("src=\"http") && !html.contains("href=\"http"));
     assert_eq!(
         html.matches("<svg").count(),
-        12,
-        "nine flight figures and three margin figures inline"
+        stems.len() + 3,
+        "the flight figures and three margin figures inline"
     );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("figures/case1-translational.svg"));
+    for stem in stems {
+        assert!(md.contains(&format!("figures/{stem}.svg")), "{stem}");
+    }
+    assert!(md.contains("Case 1 has no rotational response figure"));
+    assert!(md.contains("Case 3's translational response is the same as case 1's"));
     // Every claim of metrics.json is a row of the report's claims table
     // with the same verdict.
     let claims: serde_json::Value =
