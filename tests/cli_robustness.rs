@@ -111,7 +111,24 @@ fn robustness_writes_the_report_and_the_sweeps() {
         }
     }
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert_eq!(html.matches("<svg").count(), 4);
+    // The four scenario figures and every figure the sweeps drew (those
+    // with data), embedded.
+    let sweep_figures: usize = std::fs::read_dir(out.join("sweeps"))
+        .unwrap()
+        .filter_map(|e| std::fs::read_dir(e.unwrap().path().join("figures")).ok())
+        .map(|d| {
+            d.filter(|f| {
+                f.as_ref()
+                    .unwrap()
+                    .path()
+                    .extension()
+                    .is_some_and(|x| x == "svg")
+            })
+            .count()
+        })
+        .sum();
+    assert!(sweep_figures > 0);
+    assert_eq!(html.matches("<svg").count(), 4 + sweep_figures);
     assert!(html.contains("Monte Carlo"));
     assert!(html.contains("Wilson") && html.contains("one factor at a time"));
     let _ = std::fs::remove_dir_all(&out);
