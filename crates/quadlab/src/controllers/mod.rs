@@ -8,8 +8,12 @@
 //! line in the `registry!` call below. `gain.rs` is the smallest complete
 //! example.
 
+mod cascade_lanes;
+pub mod lanes;
 pub mod linear;
+mod lqr_lanes;
 pub mod pid;
+mod pid_lanes;
 #[macro_use]
 pub mod registry;
 

@@ -428,9 +428,9 @@ pub struct Pid {
     min: f64,
     max: f64,
     /// Integral-term feedthrough `c_i`.
-    ci: f64,
+    pub(super) ci: f64,
     /// `N / (1 + N·c_d)`.
-    filter_gain: f64,
+    pub(super) filter_gain: f64,
     /// Back-calculation gain (0 unless back-calculation).
     kb: f64,
     // State.

@@ -4,6 +4,7 @@
 //! ([`twin`]), and the two files of a flight: the trajectory CSV
 //! ([`trajectory_csv`]) and `metrics.json` ([`summary`]).
 
+pub mod batch;
 pub mod run;
 pub mod summary;
 pub mod trajectory_csv;

@@ -39,16 +39,16 @@ pub struct External {
 /// and `1/Ixx`, rounded once.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigidBody {
-    g: f64,
-    inv_mass: f64,
+    pub(super) g: f64,
+    pub(super) inv_mass: f64,
     /// `A_drag,i / m`.
-    drag_per_mass: [f64; 3],
+    pub(super) drag_per_mass: [f64; 3],
     /// `1/Ixx, 1/Iyy, 1/Izz`.
-    inv_inertia: [f64; 3],
+    pub(super) inv_inertia: [f64; 3],
     /// `(Iyy − Izz)/Ixx, (Izz − Ixx)/Iyy, (Ixx − Iyy)/Izz`.
-    coupling: [f64; 3],
+    pub(super) coupling: [f64; 3],
     /// `Jr/Ixx, Jr/Iyy`.
-    gyro: [f64; 2],
+    pub(super) gyro: [f64; 2],
 }
 
 impl RigidBody {

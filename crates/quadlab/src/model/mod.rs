@@ -5,6 +5,8 @@
 
 pub mod actuator;
 pub mod dynamics;
+pub mod dynamics_lanes;
+pub mod lanes;
 pub mod linearization;
 pub mod mixer;
 pub mod params;

@@ -18,6 +18,10 @@
 //! costs about twice as much here (it saves and restores the floating-point
 //! environment on each call).
 
+use std::ops::{Add, Mul, Sub};
+
+use super::lanes::Lanes;
+
 // fdlibm `k_sin.c` and `k_cos.c` coefficients (the hex words there), as
 // `libm` 0.2 spells them.
 const S1: f64 = f64::from_bits(0xBFC5_5555_5555_5549);
@@ -50,25 +54,48 @@ pub fn sincos(x: f64) -> (f64, f64) {
     }
 }
 
+/// `(sin x, cos x)` of each lane, the same bits as [`sincos`] (and so as
+/// `libm::sincos`) lane by lane: the kernels are the same generic code, run
+/// on all lanes at once, and a lane outside the kernels' range takes
+/// [`sincos`]'s own branch.
+#[inline(always)]
+pub fn sincos_lanes<const L: usize>(x: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
+    let (mut s, mut c) = (kernel_sin(x), kernel_cos(x));
+    for l in 0..L {
+        let ix = (x.0[l].to_bits() >> 32) as u32 & 0x7fff_ffff;
+        if !(TINY_HIGH..=PI_4_HIGH).contains(&ix) {
+            (s.0[l], c.0[l]) = sincos(x.0[l]);
+        }
+    }
+    (s, c)
+}
+
+/// The arithmetic the kernels need: `f64` itself, or [`Lanes`] of it.
+trait Real: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + From<f64> {}
+impl Real for f64 {}
+impl<const L: usize> Real for Lanes<L> {}
+
 /// fdlibm `__kernel_sin(x, 0, 0)`.
 #[inline(always)]
-fn kernel_sin(x: f64) -> f64 {
+fn kernel_sin<T: Real>(x: T) -> T {
+    let k = T::from;
     let z = x * x;
     let w = z * z;
-    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let r = k(S2) + z * (k(S3) + z * k(S4)) + z * w * (k(S5) + z * k(S6));
     let v = z * x;
-    x + v * (S1 + z * r)
+    x + v * (k(S1) + z * r)
 }
 
 /// fdlibm `__kernel_cos(x, 0)`.
 #[inline(always)]
-fn kernel_cos(x: f64) -> f64 {
+fn kernel_cos<T: Real>(x: T) -> T {
+    let k = T::from;
     let z = x * x;
     let w = z * z;
-    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    w + (((1.0 - w) - hz) + z * r)
+    let r = z * (k(C1) + z * (k(C2) + z * k(C3))) + w * w * (k(C4) + z * (k(C5) + z * k(C6)));
+    let hz = k(0.5) * z;
+    let w = k(1.0) - hz;
+    w + (((k(1.0) - w) - hz) + z * r)
 }
 
 #[cfg(test)]
@@ -111,6 +138,39 @@ mod tests {
             let x = 10f64.powf(-10.0 + 11.0 * k as f64 / n as f64);
             same_bits(x);
             same_bits(-x);
+        }
+    }
+
+    #[test]
+    fn lanes_give_the_scalar_bits_in_every_branch() {
+        let xs = [
+            0.3,
+            -1e-12,
+            2.5,
+            -0.7853981633974483,
+            f64::NAN,
+            1e300,
+            -3.0,
+            0.785,
+        ];
+        let (s, c) = sincos_lanes(Lanes::<8>(xs));
+        for (l, x) in xs.into_iter().enumerate() {
+            let (ls, lc) = sincos(x);
+            assert_eq!(
+                (s.0[l].to_bits(), c.0[l].to_bits()),
+                (ls.to_bits(), lc.to_bits())
+            );
+        }
+        for k in 0..100_000 {
+            let x = Lanes::<4>::from_fn(|l| -4.0 + 8.0 * ((k * 4 + l) as f64 / 400_000.0));
+            let (s, c) = sincos_lanes(x);
+            for l in 0..4 {
+                let (ls, lc) = libm::sincos(x.0[l]);
+                assert_eq!(
+                    (s.0[l].to_bits(), c.0[l].to_bits()),
+                    (ls.to_bits(), lc.to_bits())
+                );
+            }
         }
     }
 

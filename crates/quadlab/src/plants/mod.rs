@@ -8,11 +8,15 @@
 
 mod euler;
 mod linear;
+mod linear_lanes;
 pub mod quaternion;
+mod quaternion_lanes;
 
 pub use euler::EulerPlant;
 pub use linear::LinearPlant;
+pub use linear_lanes::LinearLanes;
 pub use quaternion::QuaternionPlant;
+pub use quaternion_lanes::QuaternionLanes;
 
 use serde::{Deserialize, Serialize};
 

@@ -79,7 +79,7 @@ impl Bounds {
     /// whose singularity is the plant's own check): a state is within
     /// bounds and finite exactly when `|x_i| <= limit_i` for every i, since
     /// the comparison is false for NaN and ±∞.
-    fn limits(&self) -> StateVec {
+    pub(super) fn limits(&self) -> StateVec {
         let mut l = StateVec::repeat(f64::MAX);
         for (ids, bound) in self.groups() {
             for i in ids {
@@ -536,7 +536,7 @@ fn nonfinite_slow(u: &Input, omega: &[f64; 4]) -> Option<String> {
 
 /// [`nonfinite_slow`] behind a branch-free check for the usual case.
 #[inline(always)]
-fn nonfinite_output(u: &Input, omega: &[f64; 4]) -> Option<String> {
+pub(super) fn nonfinite_output(u: &Input, omega: &[f64; 4]) -> Option<String> {
     let finite = u.iter().chain(omega).fold(true, |ok, v| ok & v.is_finite());
     if finite {
         None
@@ -549,7 +549,7 @@ fn nonfinite_output(u: &Input, omega: &[f64; 4]) -> Option<String> {
 /// value first, then the plant's own reason, then the first state beyond
 /// its bound.
 #[cold]
-fn divergence<const N: usize, P: Plant<N> + ?Sized>(
+pub(super) fn divergence<const N: usize, P: Plant<N> + ?Sized>(
     plant: &P,
     bounds: &Bounds,
     x: &StateVec,

@@ -56,6 +56,23 @@ impl Trajectory {
         log
     }
 
+    /// Empties the log for a run of at most `n` samples, keeping its memory
+    /// (and reserving room for `n` if it has less), so a log reused from
+    /// flight to flight neither grows nor faults in new pages.
+    pub fn clear_for(&mut self, n: usize) {
+        self.t.clear();
+        self.x.clear();
+        self.reference.clear();
+        self.u.clear();
+        self.omega.clear();
+        self.t.reserve_exact(n);
+        self.x.reserve_exact(n);
+        self.reference.reserve_exact(n);
+        self.u.reserve_exact(n);
+        self.omega.reserve_exact(n);
+        self.limit = Some(n);
+    }
+
     /// Appends one sample.
     #[inline]
     pub fn push(&mut self, t: f64, x: &StateVec, r: &StateVec, u: &Input, omega: [f64; 4]) {

@@ -5,6 +5,7 @@
 //! implementations live one folder up: `plants/`, `controllers/`,
 //! `sensors/`, `disturbances/`.
 
+pub mod batch;
 pub mod controller;
 pub mod disturbance;
 pub mod engine;

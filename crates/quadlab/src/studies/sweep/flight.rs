@@ -3,10 +3,11 @@
 use super::config::SweepConfig;
 use super::dist::{STREAMS_PER_SAMPLE, perturbed, values};
 use super::row::{FlightRow, FlightStatus, N_METRICS, metric_values};
-use crate::flight::{derive_seed, run_with_design};
+use crate::flight::batch::{Engine, fly_batch};
+use crate::flight::{RunError, derive_seed, run_with_design};
 use crate::scenario::Scenario;
 use crate::sim::log::{SAMPLE_BYTES, log_samples};
-use crate::sim::{RunStatus, Trajectory};
+use crate::sim::{RunStatus, SimResult, Trajectory};
 
 /// Most samples the log of a flight whose trajectory is not kept holds
 /// (about 53 MB): its metrics need no more than that.
@@ -76,11 +77,44 @@ pub struct Flown {
 /// `design_params` (its nominal parameters), the
 /// plant on the drawn ones. Metrics use the true (drawn) hover thrust.
 pub fn fly(cfg: &SweepConfig, key: FlightKey, keep: bool) -> Flown {
+    let (s, row) = prepare(cfg, key, keep);
+    let result = run_with_design(&s, &cfg.scenario.design_params);
+    flown(&s, row, result, keep).0
+}
+
+/// Flies `keys` (those with a sample below `kept` keep their trajectory)
+/// by `engine`, batched where it applies: each the [`Flown`] that [`fly`]
+/// gives it, in the order of `keys`. The logs of flights not kept go back
+/// to `logs` for the next call.
+pub fn fly_keys(
+    cfg: &SweepConfig,
+    keys: &[FlightKey],
+    kept: u64,
+    engine: Engine,
+    logs: &mut Vec<Trajectory>,
+) -> Vec<Flown> {
+    let (scenarios, rows): (Vec<Scenario>, Vec<FlightRow>) = keys
+        .iter()
+        .map(|k| prepare(cfg, *k, k.sample < kept))
+        .unzip();
+    let results = fly_batch(&scenarios, &cfg.scenario.design_params, engine, logs);
+    let mut out = Vec::with_capacity(keys.len());
+    for (((s, row), result), key) in scenarios.iter().zip(rows).zip(results).zip(keys) {
+        let (f, spare) = flown(s, row, result, key.sample < kept);
+        logs.extend(spare);
+        out.push(f);
+    }
+    out
+}
+
+/// The drawn scenario of `key` (logged at the metrics' rate unless
+/// `keep`) and its row before the flight.
+fn prepare(cfg: &SweepConfig, key: FlightKey, keep: bool) -> (Scenario, FlightRow) {
     let mut s = drawn_scenario(cfg, key);
     if !keep {
         s.sim.log_every = metrics_log_every(&s);
     }
-    let mut row = FlightRow {
+    let row = FlightRow {
         sample: key.sample,
         level: key.level,
         scale: cfg.levels[key.level],
@@ -94,20 +128,32 @@ pub fn fly(cfg: &SweepConfig, key: FlightKey, keep: bool) -> Flown {
         success: false,
         metrics: [None; N_METRICS],
     };
-    match run_with_design(&s, &cfg.scenario.design_params) {
+    (s, row)
+}
+
+/// The row of a flight of `s` from its result, and its log: in the
+/// [`Flown`] when `keep`, else returned for reuse.
+fn flown(
+    s: &Scenario,
+    mut row: FlightRow,
+    result: Result<SimResult, RunError>,
+    keep: bool,
+) -> (Flown, Option<Trajectory>) {
+    match result {
         Err(e) => {
             row.reason = e.to_string();
-            Flown {
+            let f = Flown {
                 row,
                 steps: 0,
                 trajectory: None,
-            }
+            };
+            (f, None)
         }
         Ok(result) => {
             let steps = (result.final_time / s.sim.dt).round() as u64;
             match &result.status {
                 RunStatus::Completed => {
-                    let m = crate::flight::metrics(&s, &result);
+                    let m = crate::flight::metrics(s, &result);
                     row.status = FlightStatus::Completed;
                     row.metrics = metric_values(&m);
                     row.success = m.success;
@@ -118,11 +164,17 @@ pub fn fly(cfg: &SweepConfig, key: FlightKey, keep: bool) -> Flown {
                     row.reason = reason.to_string();
                 }
             }
-            Flown {
+            let (trajectory, spare) = if keep {
+                (Some(result.trajectory), None)
+            } else {
+                (None, Some(result.trajectory))
+            };
+            let f = Flown {
                 row,
                 steps,
-                trajectory: keep.then_some(result.trajectory),
-            }
+                trajectory,
+            };
+            (f, spare)
         }
     }
 }

@@ -13,12 +13,13 @@ use rayon::prelude::*;
 use super::SweepError;
 use super::config::SweepConfig;
 use super::dist::values;
-use super::flight::{FlightKey, fly};
+use super::flight::{FlightKey, fly_keys};
 use super::output::{
     ControllerDesign, FolderLock, PARTIAL, Shard, SweepMeta, TRAJECTORIES, check_folder, io_err,
     prepare_partial, write_meta,
 };
 use crate::controllers::DesignContext;
+use crate::flight::batch::Engine;
 use crate::flight::sampled_data_check;
 use crate::flight::trajectory_csv;
 use crate::studies::progress::Progress;
@@ -137,7 +138,8 @@ pub fn check_threads(threads: usize) -> Result<(), SweepError> {
     }
 }
 
-/// Runs (or resumes) the flights of `opts.shard` into `out`, leaving
+/// Runs (or resumes) the flights of `opts.shard` into `out` with the
+/// widest engine the CPU has ([`Engine::detect`]), leaving
 /// `out/.flights.partial.csv` holding every flight of the shard (see
 /// [`super::finish`]). Holds the folder's [`FolderLock`] while it runs
 /// (a caller that finishes the folder afterwards takes the lock itself and
@@ -149,18 +151,43 @@ pub fn run_flights(
     opts: RunOptions,
     progress: &dyn Progress,
 ) -> Result<(RunReport, SweepMeta), SweepError> {
+    run_flights_on(cfg, out, opts, Engine::detect(), progress)
+}
+
+/// [`run_flights`] on a chosen `engine` (e.g. [`Engine::Scalar`] to check
+/// the batched engines against it; an engine the CPU lacks flies scalar).
+/// `flights.csv` is the same to the byte on every engine.
+pub fn run_flights_on(
+    cfg: &SweepConfig,
+    out: &Path,
+    opts: RunOptions,
+    engine: Engine,
+    progress: &dyn Progress,
+) -> Result<(RunReport, SweepMeta), SweepError> {
     check_threads(opts.threads)?;
     std::fs::create_dir_all(out).map_err(|e| io_err(out.display(), e))?;
     let lock = FolderLock::acquire(out)?;
-    run_flights_locked(cfg, out, &lock, opts, progress)
+    run_locked(cfg, out, &lock, opts, engine, progress)
 }
 
 /// [`run_flights`] into `out` whose lock the caller holds.
 pub fn run_flights_locked(
     cfg: &SweepConfig,
     out: &Path,
+    lock: &FolderLock,
+    opts: RunOptions,
+    progress: &dyn Progress,
+) -> Result<(RunReport, SweepMeta), SweepError> {
+    run_locked(cfg, out, lock, opts, Engine::detect(), progress)
+}
+
+/// The run itself, on `engine`.
+fn run_locked(
+    cfg: &SweepConfig,
+    out: &Path,
     _lock: &FolderLock,
     opts: RunOptions,
+    engine: Engine,
     progress: &dyn Progress,
 ) -> Result<(RunReport, SweepMeta), SweepError> {
     check_threads(opts.threads)?;
@@ -211,32 +238,44 @@ pub fn run_flights_locked(
         .map_err(|e| io_err("starting the thread pool", e))?;
     let steps = AtomicU64::new(0);
     let traj_dir = out.join(TRAJECTORIES);
+    // Batches of whole samples (every level and controller of each), so
+    // each controller's flights fill the engine's lanes.
+    let per_sample = (cfg.levels.len() * cfg.controllers.len()).max(1);
+    let batch = engine.lanes() * per_sample;
+    let mut todo = todo;
+    let batches = std::iter::from_fn(move || {
+        let keys: Vec<FlightKey> = todo.by_ref().take(batch).collect();
+        (!keys.is_empty()).then_some(keys)
+    });
     let result = pool.install(|| {
-        todo.par_bridge()
-            .try_for_each_with(tx, |tx, key| -> Result<(), SweepError> {
+        batches.par_bridge().try_for_each_init(
+            || (tx.clone(), Vec::new()),
+            |(tx, logs), keys| -> Result<(), SweepError> {
                 if progress.cancelled() {
                     return Err(SweepError::Interrupted);
                 }
-                let keep = key.sample < kept;
-                let flown = fly(cfg, key, keep);
-                if let Some(traj) = &flown.trajectory {
-                    let bytes = trajectory_csv::to_csv(traj)
-                        .map_err(|e| io_err("formatting a trajectory", e))?;
-                    let path = traj_dir.join(meta.trajectory_name(key));
-                    write_atomic(&path, &bytes).map_err(|e| io_err(path.display(), e))?;
+                for (key, flown) in keys.iter().zip(fly_keys(cfg, &keys, kept, engine, logs)) {
+                    if let Some(traj) = &flown.trajectory {
+                        let bytes = trajectory_csv::to_csv(traj)
+                            .map_err(|e| io_err("formatting a trajectory", e))?;
+                        let path = traj_dir.join(meta.trajectory_name(*key));
+                        write_atomic(&path, &bytes).map_err(|e| io_err(path.display(), e))?;
+                    }
+                    let line = flown
+                        .row
+                        .to_line()
+                        .map_err(|e| io_err("formatting a row", e))?;
+                    tx.send(line).map_err(|_| {
+                        SweepError::Io(format!("the writer of {} stopped", partial_path.display()))
+                    })?;
+                    steps.fetch_add(flown.steps, Ordering::Relaxed);
+                    progress.advance(1);
                 }
-                let line = flown
-                    .row
-                    .to_line()
-                    .map_err(|e| io_err("formatting a row", e))?;
-                tx.send(line).map_err(|_| {
-                    SweepError::Io(format!("the writer of {} stopped", partial_path.display()))
-                })?;
-                steps.fetch_add(flown.steps, Ordering::Relaxed);
-                progress.advance(1);
                 Ok(())
-            })
+            },
+        )
     });
+    drop(tx);
     progress.finish();
     let written = writer
         .join()

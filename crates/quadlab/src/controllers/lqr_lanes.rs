@@ -1,0 +1,70 @@
+//! The LQR ([`Lqr`], continuous or discrete design) for `L` flights at
+//! once: one gain, `U = U_hover − K (x − x_ref)` (or the paper's injection
+//! law) per lane, with `K e` summed column by column as nalgebra's
+//! matrix-vector product sums it (so each lane has [`Lqr`]'s bits).
+
+use super::cascade::wrap_angle;
+use super::lqr::{Gain, LqrOptions, ReferenceLaw, design};
+use super::registry::{ControlError, DesignContext};
+use crate::model::StateVec;
+use crate::model::lanes::Lanes;
+use crate::model::state::idx;
+use crate::sim::batch::LaneController;
+
+/// `L` copies of an [`Lqr`](super::lqr::Lqr).
+#[derive(Debug, Clone)]
+pub struct LqrLanes {
+    k: Gain,
+    hover_thrust: f64,
+    law: ReferenceLaw,
+}
+
+impl LqrLanes {
+    /// The LQR of `opts` designed for `ctx`, as its `build` designs it.
+    pub fn new(opts: &LqrOptions, ctx: &DesignContext) -> Result<Self, ControlError> {
+        let d = design(&ctx.params, opts, ctx.control_period)?;
+        Ok(Self {
+            k: d.k,
+            hover_thrust: ctx.params.hover_thrust(),
+            law: opts.law,
+        })
+    }
+
+    /// `K e`: the first column times `e_0`, then `K[:, j] e_j + y` for
+    /// j = 1..12 (nalgebra's gemv order).
+    #[inline(always)]
+    fn k_times<const L: usize>(&self, e: &[Lanes<L>; 12]) -> [Lanes<L>; 4] {
+        let mut y: [Lanes<L>; 4] = std::array::from_fn(|i| self.k[(i, 0)] * e[0]);
+        for (j, ej) in e.iter().enumerate().skip(1) {
+            for (i, yi) in y.iter_mut().enumerate() {
+                *yi = self.k[(i, j)] * *ej + *yi;
+            }
+        }
+        y
+    }
+}
+
+impl<const L: usize> LaneController<L> for LqrLanes {
+    fn update(
+        &mut self,
+        _t: f64,
+        x: &[Lanes<L>; 12],
+        r: &StateVec,
+        _active: [bool; L],
+    ) -> [Lanes<L>; 4] {
+        let h = [self.hover_thrust, 0.0, 0.0, 0.0];
+        match self.law {
+            ReferenceLaw::Tracking => {
+                let mut e: [Lanes<L>; 12] = std::array::from_fn(|i| x[i] - r[i]);
+                e[idx::PSI] = e[idx::PSI].map(wrap_angle);
+                let ke = self.k_times(&e);
+                std::array::from_fn(|i| h[i] - ke[i])
+            }
+            ReferenceLaw::PaperInjection => {
+                let inj = [r[idx::Z], 0.0, 0.0, r[idx::PSI]];
+                let kx = self.k_times(x);
+                std::array::from_fn(|i| (h[i] + inj[i]) - kx[i])
+            }
+        }
+    }
+}

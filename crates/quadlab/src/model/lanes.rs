@@ -1,0 +1,165 @@
+//! `L` values side by side, one per flight of a batch flown in lockstep
+//! (structure of arrays): the number type of the lane-wise plants,
+//! controllers and engine (`sim::batch`).
+//!
+//! Every operation is the scalar IEEE operation applied to each lane in
+//! turn (`+ − × ÷`, `sqrt`, `abs`, comparisons), written as a loop over a
+//! fixed-size array that the compiler turns into vector instructions of
+//! whatever width the calling function is compiled for (AVX2, AVX-512 or
+//! SSE2). No operation is fused (Rust never contracts `a·b + c` into an
+//! FMA unless asked) or reordered, so each lane gives the same bits as the
+//! scalar code written with the same operations in the same order,
+//! whatever the instruction set.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// `L` f64 lanes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lanes<const L: usize>(pub [f64; L]);
+
+impl<const L: usize> Lanes<L> {
+    /// Every lane `v`.
+    #[inline(always)]
+    pub fn splat(v: f64) -> Self {
+        Self([v; L])
+    }
+
+    /// Lane `l` is `f(l)`.
+    #[inline(always)]
+    pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
+        Self(std::array::from_fn(f))
+    }
+
+    /// `f` applied to each lane.
+    #[inline(always)]
+    pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        Self(self.0.map(f))
+    }
+
+    /// `f` applied lane by lane to `self` and `other`.
+    #[inline(always)]
+    pub fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let mut out = self.0;
+        for (o, b) in out.iter_mut().zip(other.0) {
+            *o = f(*o, b);
+        }
+        Self(out)
+    }
+
+    /// The correctly rounded square root of each lane.
+    #[inline(always)]
+    pub fn sqrt(self) -> Self {
+        self.map(f64::sqrt)
+    }
+
+    /// `|x|` of each lane.
+    #[inline(always)]
+    pub fn abs(self) -> Self {
+        self.map(f64::abs)
+    }
+
+    /// `f64::clamp` of each lane (`lo ≤ hi`, neither NaN).
+    #[inline(always)]
+    pub fn clamp(self, lo: f64, hi: f64) -> Self {
+        self.map(|v| v.clamp(lo, hi))
+    }
+
+    /// Lane `l` is `a[l]` where `mask[l]`, else `b[l]`.
+    #[inline(always)]
+    pub fn select(mask: [bool; L], a: Self, b: Self) -> Self {
+        Self::from_fn(|l| if mask[l] { a.0[l] } else { b.0[l] })
+    }
+}
+
+impl<const L: usize> From<f64> for Lanes<L> {
+    #[inline(always)]
+    fn from(v: f64) -> Self {
+        Self::splat(v)
+    }
+}
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl<const L: usize> $tr for Lanes<L> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, b: Self) -> Self {
+                self.zip(b, |x, y| x $op y)
+            }
+        }
+        impl<const L: usize> $tr<f64> for Lanes<L> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, b: f64) -> Self {
+                self.map(|x| x $op b)
+            }
+        }
+        impl<const L: usize> $tr<Lanes<L>> for f64 {
+            type Output = Lanes<L>;
+            #[inline(always)]
+            fn $f(self, b: Lanes<L>) -> Lanes<L> {
+                b.map(|y| self $op y)
+            }
+        }
+    };
+}
+
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+lane_op!(Div, div, /);
+
+impl<const L: usize> Neg for Lanes<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        self.map(|x| -x)
+    }
+}
+
+/// Lane `l` of an array of lanes: one flight's vector.
+#[inline(always)]
+pub fn lane_of<const N: usize, const L: usize>(v: &[Lanes<L>; N], l: usize) -> [f64; N] {
+    std::array::from_fn(|i| v[i].0[l])
+}
+
+/// Sets lane `l` of an array of lanes to one flight's vector.
+#[inline(always)]
+pub fn set_lane<const N: usize, const L: usize>(v: &mut [Lanes<L>; N], l: usize, x: &[f64]) {
+    for (vi, xi) in v.iter_mut().zip(x) {
+        vi.0[l] = *xi;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_lane_is_the_scalar_operation() {
+        let a = Lanes::<4>([1.5, -0.0, 3.0, f64::NAN]);
+        let b = Lanes::<4>([0.1, 0.0, -7.0, 2.0]);
+        for l in 0..4 {
+            let (x, y) = (a.0[l], b.0[l]);
+            for (got, want) in [
+                ((a + b).0[l], x + y),
+                ((a - b).0[l], x - y),
+                ((a * b).0[l], x * y),
+                ((a / b).0[l], x / y),
+                ((2.0 - a).0[l], 2.0 - x),
+                ((a / 3.0).0[l], x / 3.0),
+                ((-a).0[l], -x),
+                (a.abs().sqrt().0[l], x.abs().sqrt()),
+            ] {
+                assert_eq!(got.to_bits(), want.to_bits(), "lane {l}");
+            }
+        }
+        let m = Lanes::select([true, false, true, false], a, b);
+        assert_eq!(m.0[1], 0.0);
+        assert_eq!(m.0[2], 3.0);
+        let mut v = [Lanes::<4>::splat(0.0); 3];
+        set_lane(&mut v, 2, &[1.0, 2.0, 3.0]);
+        assert_eq!(lane_of(&v, 2), [1.0, 2.0, 3.0]);
+        assert_eq!(lane_of(&v, 1), [0.0; 3]);
+    }
+}

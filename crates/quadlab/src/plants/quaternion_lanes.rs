@@ -1,0 +1,197 @@
+//! The quaternion rigid body ([`QuaternionPlant`]) for `L` airframes at
+//! once, for the batched engine: the same derivative and renormalization,
+//! operation for operation, on lanes.
+
+use super::quaternion::{QuaternionPlant, qidx};
+use crate::model::dynamics_lanes::{ExternalLanes, RigidBodyLanes};
+use crate::model::lanes::Lanes;
+use crate::model::state::idx;
+use crate::model::{QuadParams, RigidBody, StateVec};
+use crate::sim::batch::LanePlant;
+
+/// `L` quaternion plants, lane `l` with its own parameters.
+#[derive(Debug, Clone)]
+pub struct QuaternionLanes<const L: usize> {
+    plants: [QuaternionPlant; L],
+    body: RigidBodyLanes<L>,
+}
+
+impl<const L: usize> QuaternionLanes<L> {
+    /// Lane `l` flies `params[l]`.
+    pub fn new(params: &[QuadParams; L]) -> Self {
+        Self {
+            plants: params.map(QuaternionPlant::new),
+            body: RigidBodyLanes::new(&params.map(|p| RigidBody::new(&p))),
+        }
+    }
+}
+
+impl<const L: usize> LanePlant<13, L> for QuaternionLanes<L> {
+    type Lane = QuaternionPlant;
+
+    fn lane(&self, l: usize) -> &QuaternionPlant {
+        &self.plants[l]
+    }
+
+    /// [`QuaternionPlant`]'s `derivative`, lane-wise.
+    #[inline(always)]
+    fn derivative(
+        &self,
+        s: &[Lanes<L>; 13],
+        u: &[Lanes<L>; 4],
+        omega_r: Lanes<L>,
+        ext: &ExternalLanes<L>,
+    ) -> [Lanes<L>; 13] {
+        let [w, x, y, z] = [0, 1, 2, 3].map(|k| s[qidx::QUAT + k]);
+        let [p, q, r] = [0, 1, 2].map(|k| s[qidx::RATE + k]);
+        let v = [0, 1, 2].map(|k| s[qidx::VEL + k]);
+        let re3 = [
+            2.0 * (x * z + w * y),
+            2.0 * (y * z - w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ];
+        let a = self.body.linear_acceleration(re3, v, u[0], ext);
+        let dw = self.body.angular_acceleration([p, q, r], u, omega_r, ext);
+        [
+            v[0],
+            v[1],
+            v[2],
+            -0.5 * (x * p + y * q + z * r),
+            0.5 * (w * p + y * r - z * q),
+            0.5 * (w * q + z * p - x * r),
+            0.5 * (w * r + x * q - y * p),
+            a[0],
+            a[1],
+            a[2],
+            dw[0],
+            dw[1],
+            dw[2],
+        ]
+    }
+
+    /// The quaternion divided by its norm, `1/√(q0² + q1² + q2² + q3²)`
+    /// summed in that order.
+    #[inline(always)]
+    fn finish_step(&self, mut s: [Lanes<L>; 13]) -> [Lanes<L>; 13] {
+        let q = |k: usize| s[qidx::QUAT + k];
+        let n = q(0) * q(0) + q(1) * q(1) + q(2) * q(2) + q(3) * q(3);
+        let inv = 1.0 / n.sqrt();
+        for k in 0..4 {
+            s[qidx::QUAT + k] = s[qidx::QUAT + k] * inv;
+        }
+        s
+    }
+
+    /// Position, velocity and body rates are the view's own entries; the
+    /// Euler angles (bound `f64::MAX`, i.e. finite) are finite exactly when
+    /// the unit quaternion is: every angle's `atan2` takes an entry of
+    /// `R(q)` in which each component appears (a NaN component makes φ
+    /// NaN), and a finite unit quaternion gives finite entries.
+    #[inline(always)]
+    fn within(&self, s: &[Lanes<L>; 13], limits: &StateVec) -> [bool; L] {
+        let mut ok = [true; L];
+        let pairs = (0..3)
+            .map(|k| (qidx::POS + k, idx::X + k))
+            .chain((0..3).map(|k| (qidx::VEL + k, idx::VX + k)))
+            .chain((0..3).map(|k| (qidx::RATE + k, idx::P + k)));
+        for (i, j) in pairs {
+            for (o, v) in ok.iter_mut().zip(s[i].0) {
+                *o &= v.abs() <= limits[j];
+            }
+        }
+        let angles_unbounded = [idx::PHI, idx::THETA, idx::PSI]
+            .iter()
+            .all(|&j| limits[j] == f64::MAX);
+        for k in 0..4 {
+            for (o, v) in ok.iter_mut().zip(s[qidx::QUAT + k].0) {
+                *o &= v.is_finite();
+            }
+        }
+        if !angles_unbounded {
+            for (l, o) in ok.iter_mut().enumerate() {
+                let x = crate::sim::Plant::view(
+                    &self.plants[l],
+                    &crate::model::lanes::lane_of(s, l).into(),
+                );
+                *o &= x.iter().zip(limits.iter()).all(|(v, lim)| v.abs() <= *lim);
+            }
+        }
+        ok
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::lanes::{lane_of, set_lane};
+    use crate::model::{External, Input};
+    use crate::sim::Plant;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn each_lane_is_its_scalar_plant_to_the_bit() {
+        let params: [QuadParams; 4] = std::array::from_fn(|l| QuadParams {
+            mass: 0.45 + 0.05 * l as f64,
+            drag: [0.2, 0.1 * l as f64, 0.3],
+            ..Default::default()
+        });
+        let lanes = QuaternionLanes::new(&params);
+        let ext: [External; 4] = std::array::from_fn(|l| External {
+            force: Vector3::new(0.1, 0.2 * l as f64, -0.1),
+            torque: Vector3::new(1e-3 * l as f64, 0.0, -1e-4),
+            wind: Vector3::new(2.0, -1.0, 0.1 * l as f64),
+        });
+        let el = ExternalLanes::new(&ext);
+        for k in 0..200 {
+            let mut s = [Lanes::splat(0.0); 13];
+            let mut u = [Lanes::splat(0.0); 4];
+            let mut om = Lanes::splat(0.0);
+            let xs: [StateVec; 4] = std::array::from_fn(|l| {
+                StateVec::from_fn(|i, _| (((k * 4 + l) * 12 + i) as f64 * 0.618).sin() * 1.3)
+            });
+            for l in 0..4 {
+                set_lane(&mut s, l, lanes.lane(l).embed(&xs[l]).as_slice());
+                let ul = Input::new(9.0 + l as f64, 0.01, -0.02 * k as f64, 0.003);
+                set_lane(&mut u, l, ul.as_slice());
+                om.0[l] = 30.0 * l as f64 - 10.0;
+            }
+            let d = lanes.derivative(&s, &u, om, &el);
+            let f = lanes.finish_step(std::array::from_fn(|i| s[i] + d[i] * 0.3));
+            for l in 0..4 {
+                let sl = lane_of(&s, l).into();
+                let ul = Input::from(lane_of(&u, l));
+                let dl = lanes.lane(l).derivative(&sl, &ul, om.0[l], &ext[l]);
+                let fl = lanes.lane(l).finish_step(sl + dl * 0.3);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&lane_of(&d, l)), bits(dl.as_slice()));
+                assert_eq!(bits(&lane_of(&f, l)), bits(fl.as_slice()));
+            }
+        }
+    }
+
+    #[test]
+    fn a_lane_with_a_non_finite_or_out_of_bounds_state_is_not_within() {
+        let lanes = QuaternionLanes::<4>::new(&[QuadParams::default(); 4]);
+        let mut s = [Lanes::splat(0.0); 13];
+        for l in 0..4 {
+            set_lane(
+                &mut s,
+                l,
+                lanes.lane(l).embed(&StateVec::zeros()).as_slice(),
+            );
+        }
+        s[qidx::QUAT + 2].0[1] = f64::NAN;
+        s[qidx::VEL].0[2] = 2e3;
+        let limits = crate::sim::Bounds::default();
+        let lim = StateVec::from_fn(|i, _| match i {
+            0..=2 => limits.position,
+            6..=8 => limits.velocity,
+            9..=11 => limits.angular_rate,
+            _ => f64::MAX,
+        });
+        assert_eq!(lanes.within(&s, &lim), [true, false, false, true]);
+        // The scalar view agrees: lane 1's φ is not finite.
+        let v = lanes.lane(1).view(&lane_of(&s, 1).into());
+        assert!(v[idx::PHI].is_nan());
+    }
+}

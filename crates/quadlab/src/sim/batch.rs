@@ -1,0 +1,374 @@
+//! The batched engine: `L` flights flown in lockstep, one per lane of the
+//! plant state held as structure of arrays ([`Lanes`]), so that the RK4
+//! stages of all `L` plants run as vector instructions.
+//!
+//! It is [`super::engine`]'s loop, step for step, for flights that share
+//! their timing, reference and controller design and differ in anything
+//! else a lane carries: plant parameters, actuator (rotor limits, motor
+//! lag), sensor and disturbance realizations, initial state. Each lane
+//! gives exactly the [`SimResult`] the scalar engine gives for that flight,
+//! to the bit: the lane-wise plant and controller use the scalar
+//! operations in the same order (see [`crate::model::lanes`]); what is not
+//! lane-wise — the actuator (mixer, saturation, motor lag: one call per
+//! lane per control update or per RK4 stage with lag), the sensor, the
+//! disturbance, the 12-state view (three `atan2` for the quaternion plant,
+//! when the controller or the log needs it), the log — is the scalar code
+//! called lane by lane.
+//!
+//! A lane that stops (diverged, or its command is not finite) is masked:
+//! it keeps its last valid state, the others fly on, and the batch ends
+//! when the time is up or every lane has stopped.
+
+use super::controller::Controller;
+use super::disturbance::Disturbance;
+use super::engine::{SimConfig, SimError, SimResult, divergence, nonfinite_output};
+use super::log::Trajectory;
+use super::plant::Plant;
+use super::reference::ReferenceSignal;
+use super::sensor::Sensor;
+use super::status::{Divergence, RunStatus};
+use crate::model::dynamics_lanes::ExternalLanes;
+use crate::model::lanes::{Lanes, lane_of, set_lane};
+use crate::model::state::{INPUT_NAMES, STATE_NAMES};
+use crate::model::{Actuator, Demand, External, Input, StateVec};
+
+/// A plant integrated lane-wise: `L` plants of one kind (each lane its own
+/// parameters) whose scalar plants ([`LanePlant::lane`]) give the 12-state
+/// view, the embedding of the initial state and the divergence reasons.
+///
+/// Contract: lane `l` of [`derivative`](Self::derivative) and
+/// [`finish_step`](Self::finish_step) has the bits of the scalar plant's
+/// [`Plant::derivative`] and [`Plant::finish_step`]; the scalar plant has
+/// no [`Plant::check`] of its own (the Euler-angle plant's singularity is
+/// not batched).
+pub trait LanePlant<const N: usize, const L: usize>: Send + Sync {
+    /// The scalar plant of a lane.
+    type Lane: Plant<N>;
+    /// Lane `l`'s scalar plant.
+    fn lane(&self, l: usize) -> &Self::Lane;
+    /// `ṡ` of every lane under applied wrench `u`, gyroscopic speed sum
+    /// `omega_r` and external influences `ext`.
+    fn derivative(
+        &self,
+        s: &[Lanes<L>; N],
+        u: &[Lanes<L>; 4],
+        omega_r: Lanes<L>,
+        ext: &ExternalLanes<L>,
+    ) -> [Lanes<L>; N];
+    /// The state after a step, projected onto the plant's manifold.
+    #[inline(always)]
+    fn finish_step(&self, s: [Lanes<L>; N]) -> [Lanes<L>; N] {
+        s
+    }
+    /// Per lane, whether the 12-state view of `s` is finite and within
+    /// `limits` (`|x_i| <= limit_i` for every i), exactly as if the view
+    /// were formed and compared, but without forming it.
+    fn within(&self, s: &[Lanes<L>; N], limits: &StateVec) -> [bool; L];
+}
+
+/// A controller updated lane-wise: `L` copies of one design, each with its
+/// own internal state, all updated at the same time.
+pub trait LaneController<const L: usize>: Send {
+    /// The wrench of each lane for its measured state; every lane tracks
+    /// the same `reference`. Lanes not `active` have stopped: their output
+    /// is not used (a controller may skip them).
+    fn update(
+        &mut self,
+        t: f64,
+        measured: &[Lanes<L>; 12],
+        reference: &StateVec,
+        active: [bool; L],
+    ) -> [Lanes<L>; 4];
+}
+
+/// Any scalar [`Controller`] in a batch: one instance per lane, each
+/// updated in turn (the fallback for controllers without a lane-wise
+/// implementation; the same bits by construction).
+pub struct PerLane<const L: usize>(pub [Box<dyn Controller>; L]);
+
+impl<const L: usize> LaneController<L> for PerLane<L> {
+    fn update(
+        &mut self,
+        t: f64,
+        measured: &[Lanes<L>; 12],
+        reference: &StateVec,
+        active: [bool; L],
+    ) -> [Lanes<L>; 4] {
+        let mut u = [Lanes::splat(0.0); 4];
+        for (l, c) in self.0.iter_mut().enumerate() {
+            if active[l] {
+                let x = StateVec::from(lane_of(measured, l));
+                set_lane(&mut u, l, c.update(t, &x, reference).as_slice());
+            }
+        }
+        u
+    }
+}
+
+/// What each lane of a batch brings besides the plant and controller: its
+/// actuator, sensor, disturbance, initial state and the log to fill
+/// (emptied first; pass one with room for the run to reuse its memory).
+pub struct Lane<S, D> {
+    /// Rotors of this flight.
+    pub actuator: Actuator,
+    /// What its controller sees.
+    pub sensor: S,
+    /// What acts on its airframe.
+    pub disturbance: D,
+    /// Initial 12-state.
+    pub x0: StateVec,
+    /// The log to fill.
+    pub log: Trajectory,
+}
+
+/// A lane's record of its run, as the scalar engine keeps it.
+struct Record {
+    status: RunStatus,
+    /// The 12-state view of the lane's current state, when not `stale`.
+    x: StateVec,
+    stale: bool,
+    r: StateVec,
+    updates: usize,
+    saturated: usize,
+    peak: f64,
+    demand: Demand,
+    last_t: f64,
+}
+
+impl Record {
+    /// Stops the lane with `reason` at `time`.
+    fn stop(&mut self, time: f64, reason: Divergence) {
+        self.status = RunStatus::Diverged { time, reason };
+    }
+}
+
+/// Flies `L` flights of `plant` in lockstep under `controller`, each lane
+/// with its own [`Lane`] parts, all tracking `reference` with timing `cfg`.
+/// Returns each lane's result, the same as [`super::Simulation::run`] of
+/// that flight alone.
+///
+/// Inlined into its caller, so that the vector width is the one the caller
+/// is compiled for (e.g. a function with `#[target_feature(enable =
+/// "avx512f")]`).
+///
+/// # Errors
+/// A timing the engine cannot run ([`SimConfig::steps`]).
+#[inline(always)]
+pub fn simulate_lanes<const N: usize, const L: usize, P, C, R, S, D>(
+    plant: &P,
+    controller: &mut C,
+    reference: &R,
+    lanes: [Lane<S, D>; L],
+    cfg: &SimConfig,
+) -> Result<[SimResult; L], SimError>
+where
+    P: LanePlant<N, L>,
+    C: LaneController<L> + ?Sized,
+    R: ReferenceSignal + ?Sized,
+    S: Sensor,
+    D: Disturbance,
+{
+    let (steps, ratio) = cfg.steps()?;
+    let dt = cfg.dt;
+    let samples = steps / cfg.log_every + 2;
+    let mut lanes = lanes;
+    for lane in &mut lanes {
+        lane.log.clear_for(samples);
+    }
+    let mut s: [Lanes<L>; N] = [Lanes::splat(0.0); N];
+    for (l, lane) in lanes.iter().enumerate() {
+        set_lane(&mut s, l, plant.lane(l).embed(&lane.x0).as_slice());
+    }
+    let r0 = reference.at(0.0);
+    let mut rec: [Record; L] = std::array::from_fn(|l| {
+        let x0 = lanes[l].x0;
+        let status = match (0..12).find(|&i| !x0[i].is_finite()) {
+            Some(i) => RunStatus::Diverged {
+                time: 0.0,
+                reason: Divergence::NonFinite {
+                    quantity: STATE_NAMES[i].to_string(),
+                },
+            },
+            None => RunStatus::Completed,
+        };
+        Record {
+            status,
+            x: x0,
+            stale: false,
+            r: r0,
+            updates: 0,
+            saturated: 0,
+            peak: 0.0,
+            demand: lanes[l].actuator.demand_record(),
+            last_t: 0.0,
+        }
+    });
+    let mut active: [bool; L] = std::array::from_fn(|l| rec[l].status.completed());
+    // Lanes with ideal rotors hold their output between updates.
+    let held: [bool; L] = std::array::from_fn(|l| lanes[l].actuator.held_output().is_some());
+    let all_held = held.iter().all(|h| *h);
+    let (mut u_held, mut om_held) = ([Lanes::splat(0.0); 4], Lanes::splat(0.0));
+    let mut measured = [Lanes::splat(0.0); 12];
+    let mut ext = [External::default(); L];
+    let (mut to_update, mut to_log) = (0usize, 0usize);
+    let limits = cfg.bounds.limits();
+    let mut k = 0usize;
+    while k < steps && active.iter().any(|a| *a) {
+        let t = k as f64 * dt;
+        if to_update == 0 || to_log == 0 {
+            for (l, r) in rec.iter_mut().enumerate() {
+                if active[l] && r.stale {
+                    r.x = plant.lane(l).view(&lane_of(&s, l).into());
+                    r.stale = false;
+                }
+            }
+        }
+        if to_update == 0 {
+            to_update = ratio;
+            let r = reference.at(t);
+            for l in (0..L).filter(|&l| active[l]) {
+                rec[l].r = r;
+                let m = lanes[l].sensor.measure(t, &rec[l].x);
+                set_lane(&mut measured, l, m.as_slice());
+            }
+            let u = controller.update(t, &measured, &r, active);
+            let live = active;
+            for l in (0..L).filter(|&l| live[l]) {
+                let ul = Input::from(lane_of(&u, l));
+                let a = &mut lanes[l].actuator;
+                let rl = &mut rec[l];
+                if let Some(i) = (0..4).find(|&i| !ul[i].is_finite()) {
+                    let quantity = format!("controller output {}", INPUT_NAMES[i]);
+                    rl.stop(t, Divergence::NonFinite { quantity });
+                    active[l] = false;
+                    continue;
+                }
+                match a.try_command(t, &ul, k == 0) {
+                    Ok(clamped) => rl.saturated += usize::from(clamped),
+                    Err(quantity) => {
+                        rl.stop(t, Divergence::NonFinite { quantity });
+                        active[l] = false;
+                        continue;
+                    }
+                }
+                a.record_demand(&ul, &mut rl.demand);
+                rl.updates += 1;
+                let w = a.speeds_at(t).iter().fold(0.0, |m: f64, w| m.max(w.abs()));
+                rl.peak = rl.peak.max(w);
+                if let Some((ua, om)) = a.held_output() {
+                    set_lane(&mut u_held, l, ua.as_slice());
+                    om_held.0[l] = om;
+                }
+            }
+        }
+        to_update -= 1;
+        if to_log == 0 {
+            to_log = cfg.log_every;
+            let live = active;
+            for l in (0..L).filter(|&l| live[l]) {
+                let (ua, _) = lanes[l].actuator.output_at(t);
+                let omega = lanes[l].actuator.speeds_at(t);
+                if let Some(quantity) = nonfinite_output(&ua, &omega) {
+                    rec[l].stop(t, Divergence::NonFinite { quantity });
+                    active[l] = false;
+                    continue;
+                }
+                lanes[l].log.push(t, &rec[l].x, &rec[l].r, &ua, omega);
+            }
+        }
+        to_log -= 1;
+        if !active.iter().any(|a| *a) {
+            break;
+        }
+        for l in (0..L).filter(|&l| active[l]) {
+            ext[l] = lanes[l].disturbance.at(t, dt);
+        }
+        let e = ExternalLanes::new(&ext);
+        // The wrench at a stage time: held, or (motor lag) the lane's
+        // actuator evaluated at that time.
+        let output = |tau: f64| {
+            let (mut u, mut om) = (u_held, om_held);
+            if !all_held {
+                for l in (0..L).filter(|&l| active[l] && !held[l]) {
+                    let (ul, o) = lanes[l].actuator.output_at(tau);
+                    set_lane(&mut u, l, ul.as_slice());
+                    om.0[l] = o;
+                }
+            }
+            (u, om)
+        };
+        let h2 = 0.5 * dt;
+        let (u1, o1) = output(t);
+        let (u2, o2) = output(t + h2);
+        let (u4, o4) = output(t + dt);
+        let k1 = plant.derivative(&s, &u1, o1, &e);
+        let k2 = plant.derivative(&axpy(&s, &k1, h2), &u2, o2, &e);
+        let k3 = plant.derivative(&axpy(&s, &k2, h2), &u2, o2, &e);
+        let k4 = plant.derivative(&axpy(&s, &k3, dt), &u4, o4, &e);
+        let sixth = dt / 6.0;
+        let next = plant.finish_step(std::array::from_fn(|i| {
+            s[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * sixth
+        }));
+        let t_next = (k + 1) as f64 * dt;
+        let within = plant.within(&next, &limits);
+        let live = active;
+        for l in (0..L).filter(|&l| live[l] && !within[l]) {
+            let lane = plant.lane(l);
+            let view = lane.view(&lane_of(&next, l).into());
+            if let Some(reason) = divergence(lane, &cfg.bounds, &view) {
+                let r = &mut rec[l];
+                if r.stale {
+                    r.x = lane.view(&lane_of(&s, l).into());
+                    r.stale = false;
+                }
+                r.stop(t_next, reason);
+                r.last_t = t;
+                active[l] = false;
+            }
+        }
+        for (i, si) in s.iter_mut().enumerate() {
+            *si = Lanes::select(active, next[i], *si);
+        }
+        for (l, r) in rec.iter_mut().enumerate() {
+            if active[l] {
+                r.stale = true;
+                r.last_t = t_next;
+            }
+        }
+        k += 1;
+    }
+    Ok(std::array::from_fn(|l| {
+        let r = &mut rec[l];
+        if r.stale {
+            r.x = plant.lane(l).view(&lane_of(&s, l).into());
+        }
+        let mut log = std::mem::take(&mut lanes[l].log);
+        if log.t.last().is_none_or(|&tl| tl < r.last_t) {
+            let (ua, _) = lanes[l].actuator.output_at(r.last_t);
+            let omega = lanes[l].actuator.speeds_at(r.last_t);
+            if nonfinite_output(&ua, &omega).is_none() {
+                log.push(r.last_t, &r.x, &r.r, &ua, omega);
+            }
+        }
+        SimResult {
+            status: r.status.clone(),
+            trajectory: log,
+            final_state: r.x,
+            final_time: r.last_t,
+            control_updates: r.updates,
+            saturated_updates: r.saturated,
+            peak_rotor_speed: r.peak,
+            demand: r.demand,
+        }
+    }))
+}
+
+/// `x + k·h`, element by element (an RK4 stage's argument).
+#[inline(always)]
+fn axpy<const N: usize, const L: usize>(
+    x: &[Lanes<L>; N],
+    k: &[Lanes<L>; N],
+    h: f64,
+) -> [Lanes<L>; N] {
+    std::array::from_fn(|i| x[i] + k[i] * h)
+}
