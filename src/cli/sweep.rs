@@ -1,4 +1,5 @@
-//! `quadlab sweep CONFIG.toml --out DIR [--shard k/N] [--threads T]` and
+//! `quadlab sweep CONFIG.toml --out DIR [--shard k/N] [--threads T]
+//! [--engine E]` and
 //! `quadlab sweep merge DIR... --out DIR`.
 
 use std::path::PathBuf;
@@ -8,12 +9,13 @@ use clap::{Args, Subcommand};
 
 use super::CliError;
 use super::progress::Bar;
+use quadlab::flight::batch::Engine;
 use quadlab::report;
 use quadlab::studies::sweep::merge::merge;
 use quadlab::studies::sweep::row::metric_index;
 use quadlab::studies::sweep::summary::Group;
 use quadlab::studies::sweep::{
-    FolderLock, MAX_THREADS, RunOptions, Shard, SweepConfig, SweepError, run_flights_locked,
+    FolderLock, MAX_THREADS, RunOptions, Shard, SweepConfig, SweepError, run_flights_locked_on,
 };
 
 /// Arguments of `quadlab sweep`.
@@ -34,6 +36,10 @@ pub struct SweepArgs {
     /// Worker threads, at most 1024 [default: available cores, at most 1024].
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Flight engine: auto (the widest this CPU has), scalar, avx2 (4
+    /// flights per batch), avx512 (8); every engine gives the same files.
+    #[arg(long, value_name = "E", default_value = "auto")]
+    pub engine: String,
 }
 
 /// Sub-commands of `quadlab sweep`.
@@ -108,13 +114,14 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         Some(t) => t,
         None => std::thread::available_parallelism().map_or(1, |n| n.get().min(MAX_THREADS)),
     };
+    let engine = Engine::from_name(&args.engine).map_err(CliError::input)?;
     let opts = RunOptions { shard, threads };
     super::prepare_out("--out", out)?;
     // held until the folder is finished, so no other run interleaves
     let lock = FolderLock::acquire(out).map_err(cli_err)?;
     let start = Instant::now();
-    let (flown, meta) =
-        run_flights_locked(&cfg, out, &lock, opts, &Bar::new("flights")).map_err(cli_err)?;
+    let (flown, meta) = run_flights_locked_on(&cfg, out, &lock, opts, engine, &Bar::new("flights"))
+        .map_err(cli_err)?;
     let wall = start.elapsed().as_secs_f64();
     for d in &meta.controllers {
         if let Some(c) = d.sampled_data.as_ref().filter(|c| !c.stable) {
@@ -132,12 +139,13 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     };
     println!(
         "sweep {} (config hash {}), shard {shard}: {} flights flown, {} resumed, in {:.2} s \
-         on {threads} threads ({:.1} flights/s, {:.3e} plant steps/s)",
+         on {threads} threads, {} engine ({:.1} flights/s, {:.3e} plant steps/s)",
         config.display(),
         cfg.hash,
         flown.flown,
         flown.resumed,
         wall,
+        engine.name(),
         rate(flown.flown as f64),
         rate(flown.steps as f64),
     );

@@ -3,21 +3,26 @@
 //! 2-second flights at dt = control period = 1 ms (2,000 plant steps each),
 //! on all available cores, into a fresh temporary folder per iteration.
 //!
-//! Two figures: `run_flights` alone (the flights and the streamed
+//! Figures: `run_flights` alone (the flights and the streamed
 //! `flights.csv` rows) and `run_flights` + `finish` (sorting, `summary.json`
-//! and the SVG + PNG figures). Criterion reports flights/s as its throughput;
-//! a first run prints plant steps/s.
+//! and the SVG + PNG figures); then, side by side in the same run, the
+//! scalar engine against the batched ones (issue 15, target 2): the whole
+//! `run_flights` on each engine, and the flights alone (`fly_batch` of 64
+//! drawn scenarios, no metrics, one thread). Criterion reports flights/s as
+//! its throughput; a first run prints plant steps/s.
 //!
-//! `cargo bench --bench sweep -- --warm-up-time 1 --measurement-time 10`
+//! `cargo bench -p quadlab --bench sweep -- --warm-up-time 1 --measurement-time 10`
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use quadlab::flight::batch::{Engine, fly_batch};
 use quadlab::report::sweep::finish;
 use quadlab::studies::Silent;
+use quadlab::studies::sweep::flight::{FlightKey, drawn_scenario};
 use quadlab::studies::sweep::row::FlightStatus;
-use quadlab::studies::sweep::{RunOptions, Shard, SweepConfig, run_flights};
+use quadlab::studies::sweep::{RunOptions, Shard, SweepConfig, run_flights, run_flights_on};
 
 const FLIGHTS: u64 = 1000;
 
@@ -105,6 +110,55 @@ fn sweep(c: &mut Criterion) {
     g.bench_function("run_flights + finish", |b| {
         b.iter_custom(|n| (0..n).map(|_| one(&cfg, &dir, true)).sum())
     });
+    g.finish();
+
+    let engines: Vec<Engine> = [Engine::Scalar, Engine::Avx2, Engine::Avx512]
+        .into_iter()
+        .filter(|e| e.available())
+        .collect();
+    let mut g = c.benchmark_group("sweep 1000 flights by engine");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(FLIGHTS));
+    for &engine in &engines {
+        g.bench_function(engine.name(), |b| {
+            b.iter_custom(|n| {
+                (0..n)
+                    .map(|_| {
+                        std::fs::remove_dir_all(&dir).ok();
+                        let start = Instant::now();
+                        run_flights_on(&cfg, &dir, opts(), engine, &Silent).expect("sweep runs");
+                        start.elapsed()
+                    })
+                    .sum()
+            })
+        });
+    }
+    g.finish();
+
+    // The flights alone: 64 drawn plants, one thread, logs reused.
+    let scenarios: Vec<_> = (0..64)
+        .map(|sample| {
+            let key = FlightKey {
+                sample,
+                level: 0,
+                controller: 0,
+            };
+            drawn_scenario(&cfg, key)
+        })
+        .collect();
+    let nominal = cfg.scenario.design_params;
+    let mut g = c.benchmark_group("64 flights of 2 s at 1 kHz by engine (no metrics)");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(64));
+    for &engine in &engines {
+        let mut logs = Vec::new();
+        g.bench_function(engine.name(), |b| {
+            b.iter(|| {
+                let flown = fly_batch(&scenarios, &nominal, engine, &mut logs);
+                logs.extend(flown.into_iter().map(|r| r.expect("flies").trajectory));
+            })
+        });
+    }
     g.finish();
     std::fs::remove_dir_all(&dir).ok();
 }

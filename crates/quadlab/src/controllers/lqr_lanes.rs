@@ -34,7 +34,10 @@ impl LqrLanes {
     /// j = 1..12 (nalgebra's gemv order).
     #[inline(always)]
     fn k_times<const L: usize>(&self, e: &[Lanes<L>; 12]) -> [Lanes<L>; 4] {
-        let mut y: [Lanes<L>; 4] = std::array::from_fn(|i| self.k[(i, 0)] * e[0]);
+        let mut y = [Lanes::splat(0.0); 4];
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi = self.k[(i, 0)] * e[0];
+        }
         for (j, ej) in e.iter().enumerate().skip(1) {
             for (i, yi) in y.iter_mut().enumerate() {
                 *yi = self.k[(i, j)] * *ej + *yi;
@@ -55,15 +58,24 @@ impl<const L: usize> LaneController<L> for LqrLanes {
         let h = [self.hover_thrust, 0.0, 0.0, 0.0];
         match self.law {
             ReferenceLaw::Tracking => {
-                let mut e: [Lanes<L>; 12] = std::array::from_fn(|i| x[i] - r[i]);
+                let mut e = *x;
+                for (ei, ri) in e.iter_mut().zip(r.iter()) {
+                    *ei = *ei - *ri;
+                }
                 e[idx::PSI] = e[idx::PSI].map(wrap_angle);
-                let ke = self.k_times(&e);
-                std::array::from_fn(|i| h[i] - ke[i])
+                let mut u = self.k_times(&e);
+                for (ui, hi) in u.iter_mut().zip(h) {
+                    *ui = hi - *ui;
+                }
+                u
             }
             ReferenceLaw::PaperInjection => {
                 let inj = [r[idx::Z], 0.0, 0.0, r[idx::PSI]];
-                let kx = self.k_times(x);
-                std::array::from_fn(|i| (h[i] + inj[i]) - kx[i])
+                let mut u = self.k_times(x);
+                for (i, ui) in u.iter_mut().enumerate() {
+                    *ui = (h[i] + inj[i]) - *ui;
+                }
+                u
             }
         }
     }

@@ -96,8 +96,8 @@ mod tests {
                 let sp = Lanes::from_fn(|l| (k as f64 * 0.01 + l as f64).sin());
                 let y = Lanes::from_fn(|l| (k as f64 * 0.013 - l as f64).cos() * 0.5);
                 let u = lanes.update(sp, y);
-                for l in 0..4 {
-                    let want = scalar[l].update(sp.0[l], y.0[l]);
+                for (l, pid) in scalar.iter_mut().enumerate() {
+                    let want = pid.update(sp.0[l], y.0[l]);
                     assert_eq!(u.0[l].to_bits(), want.to_bits(), "{method:?} step {k}");
                 }
             }

@@ -60,6 +60,41 @@ impl Engine {
         }
     }
 
+    /// The name `--engine` takes (`auto` is [`Engine::detect`]).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Scalar => "scalar",
+            Self::Avx2 => "avx2",
+            Self::Avx512 => "avx512",
+        }
+    }
+
+    /// The engine called `name` (`auto`, `scalar`, `avx2`, `avx512`),
+    /// refused (the message names what is allowed) when this CPU cannot
+    /// run it.
+    pub fn from_name(name: &str) -> Result<Self, String> {
+        let all = [Self::Scalar, Self::Avx2, Self::Avx512];
+        let allowed = || {
+            let names: Vec<&str> = all
+                .iter()
+                .filter(|e| e.available())
+                .map(|e| e.name())
+                .collect();
+            format!("allowed on this CPU: auto, {}", names.join(", "))
+        };
+        if name == "auto" {
+            return Ok(Self::detect());
+        }
+        match all.into_iter().find(|e| e.name() == name) {
+            Some(e) if e.available() => Ok(e),
+            Some(_) => Err(format!(
+                "--engine {name}: this CPU lacks that instruction set; {}",
+                allowed()
+            )),
+            None => Err(format!("--engine {name}: {}", allowed())),
+        }
+    }
+
     /// Flights per batch.
     pub fn lanes(self) -> usize {
         match self {
@@ -79,6 +114,13 @@ fn same_batch(a: &Scenario, b: &Scenario) -> bool {
         && a.reference == b.reference
         && a.x0 == b.x0
         && a.sensor.is_perfect() == b.sensor.is_perfect()
+}
+
+/// Whether `s` flies in calm air: no wind (every component +0.0, the
+/// bits calm [`Environment`] returns), turbulence or kick.
+fn calm(s: &Scenario) -> bool {
+    let d = &s.disturbance;
+    d.wind.iter().all(|w| w.to_bits() == 0) && d.turbulence.is_none() && d.kick.is_empty()
 }
 
 /// A perfect or a noisy sensor, per lane.
@@ -113,8 +155,11 @@ impl<const L: usize> LaneController<L> for Mismatch<'_, L> {
         reference: &StateVec,
         active: [bool; L],
     ) -> [Lanes<L>; 4] {
-        let u = self.inner.update(t, measured, reference, active);
-        std::array::from_fn(|i| u[i] * self.scale[i])
+        let mut u = self.inner.update(t, measured, reference, active);
+        for (ui, s) in u.iter_mut().zip(&self.scale) {
+            *ui = *ui * *s;
+        }
+        u
     }
 }
 
@@ -266,7 +311,8 @@ fn fly_group<const L: usize>(
         Lane {
             actuator: Actuator::new(&s.params, &s.actuator),
             sensor,
-            disturbance: Environment::new(&s.disturbance, s.sim.dt, derive_seed(s.seed, 0)),
+            disturbance: (!calm(s))
+                .then(|| Environment::new(&s.disturbance, s.sim.dt, derive_seed(s.seed, 0))),
             x0: s.x0,
             log: logs.pop().unwrap_or_default(),
         }

@@ -19,6 +19,17 @@ pub struct ExternalLanes<const L: usize> {
 }
 
 impl<const L: usize> ExternalLanes<L> {
+    /// Sets lane `l` to `e`, entry by entry (eight-byte stores: a wide load
+    /// of a just-returned [`External`] would stall on store forwarding).
+    #[inline(always)]
+    pub fn set(&mut self, l: usize, e: &External) {
+        for k in 0..3 {
+            self.force[k].0[l] = e.force[k];
+            self.torque[k].0[l] = e.torque[k];
+            self.wind[k].0[l] = e.wind[k];
+        }
+    }
+
     /// Lane `l` is `ext[l]`.
     pub fn new(ext: &[External; L]) -> Self {
         let pick = |f: fn(&External) -> [f64; 3]| {

@@ -26,14 +26,25 @@ impl<const L: usize> Lanes<L> {
 
     /// Lane `l` is `f(l)`.
     #[inline(always)]
-    pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
-        Self(std::array::from_fn(f))
+    pub fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        // A loop, not `std::array::from_fn`: that one is not always
+        // inlined, and an out-of-line call is compiled without the
+        // caller's vector instructions.
+        let mut a = [0.0; L];
+        for (l, v) in a.iter_mut().enumerate() {
+            *v = f(l);
+        }
+        Self(a)
     }
 
     /// `f` applied to each lane.
     #[inline(always)]
     pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
-        Self(self.0.map(f))
+        let mut a = self.0;
+        for v in &mut a {
+            *v = f(*v);
+        }
+        Self(a)
     }
 
     /// `f` applied lane by lane to `self` and `other`.
@@ -120,7 +131,11 @@ impl<const L: usize> Neg for Lanes<L> {
 /// Lane `l` of an array of lanes: one flight's vector.
 #[inline(always)]
 pub fn lane_of<const N: usize, const L: usize>(v: &[Lanes<L>; N], l: usize) -> [f64; N] {
-    std::array::from_fn(|i| v[i].0[l])
+    let mut x = [0.0; N];
+    for (xi, vi) in x.iter_mut().zip(v) {
+        *xi = vi.0[l];
+    }
+    x
 }
 
 /// Sets lane `l` of an array of lanes to one flight's vector.

@@ -96,9 +96,14 @@ impl<const L: usize> LanePlant<12, L> for LinearLanes<L> {
         _omega_r: Lanes<L>,
         ext: &ExternalLanes<L>,
     ) -> [Lanes<L>; 12] {
-        let du: [Lanes<L>; 4] = std::array::from_fn(|i| u[i] - self.u_hover[i]);
-        let (ax, bu) = (mul(&self.a, s), mul(&self.b, &du));
-        let mut d: [Lanes<L>; 12] = std::array::from_fn(|i| ax[i] + bu[i]);
+        let mut du = *u;
+        for (d, h) in du.iter_mut().zip(&self.u_hover) {
+            *d = *d - *h;
+        }
+        let (mut d, bu) = (mul(&self.a, s), mul(&self.b, &du));
+        for (di, b) in d.iter_mut().zip(bu) {
+            *di = *di + b;
+        }
         let (accel, angular) = self.body.external_accelerations(ext);
         for (k, v) in [idx::VX, idx::VY, idx::VZ].into_iter().enumerate() {
             d[v] = d[v] + accel[k];
@@ -107,6 +112,12 @@ impl<const L: usize> LanePlant<12, L> for LinearLanes<L> {
             d[w] = d[w] + angular[k];
         }
         d
+    }
+
+    /// The state is its own view.
+    #[inline(always)]
+    fn view(&self, s: &[Lanes<L>; 12]) -> [Lanes<L>; 12] {
+        *s
     }
 
     /// The state is its own view.
@@ -158,12 +169,12 @@ mod tests {
                 );
             }
             let d = lanes.derivative(&s, &u, Lanes::splat(0.0), &el);
-            for l in 0..8 {
+            for (l, e) in ext.iter().enumerate() {
                 let dl = lanes.lane(l).derivative(
                     &lane_of(&s, l).into(),
                     &Input::from(lane_of(&u, l)),
                     0.0,
-                    &ext[l],
+                    e,
                 );
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&lane_of(&d, l)), bits(dl.as_slice()));

@@ -3,6 +3,7 @@
 //! operation for operation, on lanes.
 
 use super::quaternion::{QuaternionPlant, qidx};
+use crate::model::atan2::atan2_lanes;
 use crate::model::dynamics_lanes::{ExternalLanes, RigidBodyLanes};
 use crate::model::lanes::Lanes;
 use crate::model::state::idx;
@@ -42,9 +43,9 @@ impl<const L: usize> LanePlant<13, L> for QuaternionLanes<L> {
         omega_r: Lanes<L>,
         ext: &ExternalLanes<L>,
     ) -> [Lanes<L>; 13] {
-        let [w, x, y, z] = [0, 1, 2, 3].map(|k| s[qidx::QUAT + k]);
-        let [p, q, r] = [0, 1, 2].map(|k| s[qidx::RATE + k]);
-        let v = [0, 1, 2].map(|k| s[qidx::VEL + k]);
+        let (w, x, y, z) = (s[3], s[4], s[5], s[6]);
+        let (p, q, r) = (s[10], s[11], s[12]);
+        let v = [s[7], s[8], s[9]];
         let re3 = [
             2.0 * (x * z + w * y),
             2.0 * (y * z - w * x),
@@ -80,6 +81,33 @@ impl<const L: usize> LanePlant<13, L> for QuaternionLanes<L> {
             s[qidx::QUAT + k] = s[qidx::QUAT + k] * inv;
         }
         s
+    }
+
+    /// [`QuaternionPlant`]'s view lane-wise: `R(q)`'s entries as
+    /// [`super::quaternion::rotation_matrix`] forms them, the angles by
+    /// [`atan2_lanes`] (the bits of `libm::atan2`).
+    #[inline(always)]
+    fn view(&self, s: &[Lanes<L>; 13]) -> [Lanes<L>; 12] {
+        let (w, x, y, z) = (s[3], s[4], s[5], s[6]);
+        let r00 = 1.0 - 2.0 * (y * y + z * z);
+        let r10 = 2.0 * (x * y + w * z);
+        let r20 = 2.0 * (x * z - w * y);
+        let r21 = 2.0 * (y * z + w * x);
+        let r22 = 1.0 - 2.0 * (x * x + y * y);
+        [
+            s[qidx::POS],
+            s[qidx::POS + 1],
+            s[qidx::POS + 2],
+            atan2_lanes(r21, r22),
+            atan2_lanes(-r20, (r00 * r00 + r10 * r10).sqrt()),
+            atan2_lanes(r10, r00),
+            s[qidx::VEL],
+            s[qidx::VEL + 1],
+            s[qidx::VEL + 2],
+            s[qidx::RATE],
+            s[qidx::RATE + 1],
+            s[qidx::RATE + 2],
+        ]
     }
 
     /// Position, velocity and body rates are the view's own entries; the
@@ -149,21 +177,23 @@ mod tests {
             let xs: [StateVec; 4] = std::array::from_fn(|l| {
                 StateVec::from_fn(|i, _| (((k * 4 + l) * 12 + i) as f64 * 0.618).sin() * 1.3)
             });
-            for l in 0..4 {
-                set_lane(&mut s, l, lanes.lane(l).embed(&xs[l]).as_slice());
+            for (l, x) in xs.iter().enumerate() {
+                set_lane(&mut s, l, lanes.lane(l).embed(x).as_slice());
                 let ul = Input::new(9.0 + l as f64, 0.01, -0.02 * k as f64, 0.003);
                 set_lane(&mut u, l, ul.as_slice());
                 om.0[l] = 30.0 * l as f64 - 10.0;
             }
             let d = lanes.derivative(&s, &u, om, &el);
             let f = lanes.finish_step(std::array::from_fn(|i| s[i] + d[i] * 0.3));
-            for l in 0..4 {
+            for (l, e) in ext.iter().enumerate() {
                 let sl = lane_of(&s, l).into();
                 let ul = Input::from(lane_of(&u, l));
-                let dl = lanes.lane(l).derivative(&sl, &ul, om.0[l], &ext[l]);
+                let dl = lanes.lane(l).derivative(&sl, &ul, om.0[l], e);
                 let fl = lanes.lane(l).finish_step(sl + dl * 0.3);
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&lane_of(&d, l)), bits(dl.as_slice()));
+                let view = lanes.lane(l).view(&fl);
+                assert_eq!(bits(&lane_of(&lanes.view(&f), l)), bits(view.as_slice()));
                 assert_eq!(bits(&lane_of(&f, l)), bits(fl.as_slice()));
             }
         }

@@ -60,6 +60,21 @@ pub trait LanePlant<const N: usize, const L: usize>: Send + Sync {
     fn finish_step(&self, s: [Lanes<L>; N]) -> [Lanes<L>; N] {
         s
     }
+    /// The 12-state view of every lane: lane `l` has the bits of
+    /// [`Plant::view`] of lane `l`'s scalar plant (which is what this
+    /// default computes).
+    #[inline(always)]
+    fn view(&self, s: &[Lanes<L>; N]) -> [Lanes<L>; 12] {
+        let mut v = [Lanes::splat(0.0); 12];
+        for l in 0..L {
+            set_lane(
+                &mut v,
+                l,
+                self.lane(l).view(&lane_of(s, l).into()).as_slice(),
+            );
+        }
+        v
+    }
     /// Per lane, whether the 12-state view of `s` is finite and within
     /// `limits` (`|x_i| <= limit_i` for every i), exactly as if the view
     /// were formed and compared, but without forming it.
@@ -113,8 +128,9 @@ pub struct Lane<S, D> {
     pub actuator: Actuator,
     /// What its controller sees.
     pub sensor: S,
-    /// What acts on its airframe.
-    pub disturbance: D,
+    /// What acts on its airframe; `None` for calm air (every step's
+    /// influences are exactly zero, so it is not asked).
+    pub disturbance: Option<D>,
     /// Initial 12-state.
     pub x0: StateVec,
     /// The log to fill.
@@ -209,16 +225,18 @@ where
     let all_held = held.iter().all(|h| *h);
     let (mut u_held, mut om_held) = ([Lanes::splat(0.0); 4], Lanes::splat(0.0));
     let mut measured = [Lanes::splat(0.0); 12];
-    let mut ext = [External::default(); L];
+    let mut ext = ExternalLanes::new(&[External::default(); L]);
+    let calm = lanes.iter().all(|l| l.disturbance.is_none());
     let (mut to_update, mut to_log) = (0usize, 0usize);
     let limits = cfg.bounds.limits();
     let mut k = 0usize;
     while k < steps && active.iter().any(|a| *a) {
         let t = k as f64 * dt;
-        if to_update == 0 || to_log == 0 {
+        if (to_update == 0 || to_log == 0) && (0..L).any(|l| active[l] && rec[l].stale) {
+            let v = plant.view(&s);
             for (l, r) in rec.iter_mut().enumerate() {
                 if active[l] && r.stale {
-                    r.x = plant.lane(l).view(&lane_of(&s, l).into());
+                    r.x = lane_of(&v, l).into();
                     r.stale = false;
                 }
             }
@@ -280,35 +298,39 @@ where
         if !active.iter().any(|a| *a) {
             break;
         }
-        for l in (0..L).filter(|&l| active[l]) {
-            ext[l] = lanes[l].disturbance.at(t, dt);
-        }
-        let e = ExternalLanes::new(&ext);
-        // The wrench at a stage time: held, or (motor lag) the lane's
-        // actuator evaluated at that time.
-        let output = |tau: f64| {
-            let (mut u, mut om) = (u_held, om_held);
-            if !all_held {
-                for l in (0..L).filter(|&l| active[l] && !held[l]) {
-                    let (ul, o) = lanes[l].actuator.output_at(tau);
-                    set_lane(&mut u, l, ul.as_slice());
-                    om.0[l] = o;
+        if !calm {
+            for l in (0..L).filter(|&l| active[l]) {
+                if let Some(d) = &mut lanes[l].disturbance {
+                    ext.set(l, &d.at(t, dt));
                 }
             }
-            (u, om)
-        };
+        }
+        let e = &ext;
         let h2 = 0.5 * dt;
-        let (u1, o1) = output(t);
-        let (u2, o2) = output(t + h2);
-        let (u4, o4) = output(t + dt);
-        let k1 = plant.derivative(&s, &u1, o1, &e);
-        let k2 = plant.derivative(&axpy(&s, &k1, h2), &u2, o2, &e);
-        let k3 = plant.derivative(&axpy(&s, &k2, h2), &u2, o2, &e);
-        let k4 = plant.derivative(&axpy(&s, &k3, dt), &u4, o4, &e);
+        let (k1, k2, k3, k4) = if all_held {
+            let (u, o) = (&u_held, om_held);
+            let k1 = plant.derivative(&s, u, o, e);
+            let k2 = plant.derivative(&axpy(&s, &k1, h2), u, o, e);
+            let k3 = plant.derivative(&axpy(&s, &k2, h2), u, o, e);
+            let k4 = plant.derivative(&axpy(&s, &k3, dt), u, o, e);
+            (k1, k2, k3, k4)
+        } else {
+            // Motor lag: each stage at its own time (t + dt/2 twice).
+            let (u1, o1) = lag_output(&lanes, active, held, t, &u_held, om_held);
+            let (u2, o2) = lag_output(&lanes, active, held, t + h2, &u_held, om_held);
+            let (u4, o4) = lag_output(&lanes, active, held, t + dt, &u_held, om_held);
+            let k1 = plant.derivative(&s, &u1, o1, e);
+            let k2 = plant.derivative(&axpy(&s, &k1, h2), &u2, o2, e);
+            let k3 = plant.derivative(&axpy(&s, &k2, h2), &u2, o2, e);
+            let k4 = plant.derivative(&axpy(&s, &k3, dt), &u4, o4, e);
+            (k1, k2, k3, k4)
+        };
         let sixth = dt / 6.0;
-        let next = plant.finish_step(std::array::from_fn(|i| {
-            s[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * sixth
-        }));
+        let mut next = s;
+        for (i, n) in next.iter_mut().enumerate() {
+            *n = s[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * sixth;
+        }
+        let next = plant.finish_step(next);
         let t_next = (k + 1) as f64 * dt;
         let within = plant.within(&next, &limits);
         let live = active;
@@ -363,6 +385,29 @@ where
     }))
 }
 
+/// The wrench and gyroscopic speed sum of every lane at stage time `tau`:
+/// `held` lanes' from `u`, `om`, the others' (motor lag) from their
+/// actuator at that time.
+#[inline(always)]
+fn lag_output<S, D, const L: usize>(
+    lanes: &[Lane<S, D>; L],
+    active: [bool; L],
+    held: [bool; L],
+    tau: f64,
+    u: &[Lanes<L>; 4],
+    om: Lanes<L>,
+) -> ([Lanes<L>; 4], Lanes<L>) {
+    let (mut u, mut om) = (*u, om);
+    for l in (0..L).filter(|&l| active[l] && !held[l]) {
+        let (ul, o) = lanes[l].actuator.output_at(tau);
+        for (ui, v) in u.iter_mut().zip(ul.iter()) {
+            ui.0[l] = *v;
+        }
+        om.0[l] = o;
+    }
+    (u, om)
+}
+
 /// `x + k·h`, element by element (an RK4 stage's argument).
 #[inline(always)]
 fn axpy<const N: usize, const L: usize>(
@@ -370,5 +415,9 @@ fn axpy<const N: usize, const L: usize>(
     k: &[Lanes<L>; N],
     h: f64,
 ) -> [Lanes<L>; N] {
-    std::array::from_fn(|i| x[i] + k[i] * h)
+    let mut out = *x;
+    for (o, ki) in out.iter_mut().zip(k) {
+        *o = *o + *ki * h;
+    }
+    out
 }

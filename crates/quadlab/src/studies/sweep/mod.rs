@@ -27,7 +27,8 @@ use std::path::Path;
 pub use config::{ConfigError, SweepConfig};
 pub use output::{FolderLock, Shard, SweepMeta};
 pub use runner::{
-    MAX_THREADS, RunOptions, RunReport, run_flights, run_flights_locked, run_flights_on,
+    MAX_THREADS, RunOptions, RunReport, run_flights, run_flights_locked, run_flights_locked_on,
+    run_flights_on,
 };
 
 use output::{FLIGHTS, PARTIAL, io_err, read_rows, sort_rows, write_flights};

@@ -167,7 +167,7 @@ pub fn run_flights_on(
     check_threads(opts.threads)?;
     std::fs::create_dir_all(out).map_err(|e| io_err(out.display(), e))?;
     let lock = FolderLock::acquire(out)?;
-    run_locked(cfg, out, &lock, opts, engine, progress)
+    run_flights_locked_on(cfg, out, &lock, opts, engine, progress)
 }
 
 /// [`run_flights`] into `out` whose lock the caller holds.
@@ -178,11 +178,11 @@ pub fn run_flights_locked(
     opts: RunOptions,
     progress: &dyn Progress,
 ) -> Result<(RunReport, SweepMeta), SweepError> {
-    run_locked(cfg, out, lock, opts, Engine::detect(), progress)
+    run_flights_locked_on(cfg, out, lock, opts, Engine::detect(), progress)
 }
 
-/// The run itself, on `engine`.
-fn run_locked(
+/// [`run_flights_locked`] on `engine` (see [`run_flights_on`]).
+pub fn run_flights_locked_on(
     cfg: &SweepConfig,
     out: &Path,
     _lock: &FolderLock,
