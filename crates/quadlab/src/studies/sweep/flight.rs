@@ -85,7 +85,8 @@ pub fn fly(cfg: &SweepConfig, key: FlightKey, keep: bool) -> Flown {
 /// Flies `keys` (those with a sample below `kept` keep their trajectory)
 /// by `engine`, batched where it applies: each the [`Flown`] that [`fly`]
 /// gives it, in the order of `keys`. The logs of flights not kept go back
-/// to `logs` for the next call.
+/// to `logs` for the next call, up to one batch of them (so the pool's
+/// memory is that of one batch, whatever the number of flights).
 pub fn fly_keys(
     cfg: &SweepConfig,
     keys: &[FlightKey],
@@ -101,7 +102,11 @@ pub fn fly_keys(
     let mut out = Vec::with_capacity(keys.len());
     for (((s, row), result), key) in scenarios.iter().zip(rows).zip(results).zip(keys) {
         let (f, spare) = flown(s, row, result, key.sample < kept);
-        logs.extend(spare);
+        // At most one batch of logs is kept for reuse (the scalar engine
+        // takes none: its logs are dropped).
+        if logs.len() < engine.lanes().min(keys.len()) && engine != Engine::Scalar {
+            logs.extend(spare);
+        }
         out.push(f);
     }
     out
