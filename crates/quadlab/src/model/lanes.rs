@@ -166,7 +166,10 @@ mod tests {
                 ((-a).0[l], -x),
                 (a.abs().sqrt().0[l], x.abs().sqrt()),
             ] {
-                assert_eq!(got.to_bits(), want.to_bits(), "lane {l}");
+                // A NaN's sign is not specified (constant folding and the
+                // CPU differ); any NaN stops a flight the same way.
+                let same = got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan());
+                assert!(same, "lane {l}: {got:e} vs {want:e}");
             }
         }
         let m = Lanes::select([true, false, true, false], a, b);

@@ -255,6 +255,11 @@ pub fn run_flights_locked_on(
                     return Err(SweepError::Interrupted);
                 }
                 for (key, flown) in keys.iter().zip(fly_keys(cfg, &keys, kept, engine, logs)) {
+                    // Stop between flights: the batch's flights not yet
+                    // written are flown again on resume (the same rows).
+                    if progress.cancelled() {
+                        return Err(SweepError::Interrupted);
+                    }
                     if let Some(traj) = &flown.trajectory {
                         let bytes = trajectory_csv::to_csv(traj)
                             .map_err(|e| io_err("formatting a trajectory", e))?;
