@@ -36,8 +36,9 @@ pub struct SweepArgs {
     /// Worker threads, at most 1024 [default: available cores, at most 1024].
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Flight engine: auto (the widest this CPU has), scalar, avx2 (4
-    /// flights per batch), avx512 (8); every engine gives the same files.
+    /// Flight engine: auto (AVX2 if the CPU has it, else AVX-512, else
+    /// scalar), scalar, avx2 (4 flights per batch), avx512 (8); every
+    /// engine gives the same files.
     #[arg(long, value_name = "E", default_value = "auto")]
     pub engine: String,
 }

@@ -39,9 +39,13 @@ pub enum Engine {
 }
 
 impl Engine {
-    /// The widest engine this CPU runs: AVX-512, else AVX2, else scalar.
+    /// The engine `auto` picks: AVX2 where the CPU has it, else AVX-512,
+    /// else scalar. AVX2 first because it measured faster than AVX-512 on
+    /// the one AVX-512 machine we had (docs/PERFORMANCE.md, target 2: 8
+    /// lanes did the same work per flight, at a lower clock); `--engine
+    /// avx512` still runs it.
     pub fn detect() -> Self {
-        [Self::Avx512, Self::Avx2]
+        [Self::Avx2, Self::Avx512]
             .into_iter()
             .find(|e| e.available())
             .unwrap_or(Self::Scalar)
