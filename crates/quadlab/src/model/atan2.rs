@@ -14,6 +14,13 @@
 //! beyond 2^±64, an `atan` argument beyond 2^66) goes to `libm::atan2`
 //! itself. Same bits as `libm::atan2` everywhere (tests below), so flights
 //! are unchanged to the bit.
+//!
+//! [`atan2_lanes`] is the same function on the `L` lanes of the batched
+//! engine (`sim/batch.rs`): msun's reduction, polynomial and quadrant
+//! fix-up on all lanes in msun's order, every unusual lane through
+//! `libm::atan2`, so each lane has the scalar bits too.
+
+use super::lanes::Lanes;
 
 /// `atan(0.5)`, `atan(1)`, `atan(1.5)`, `atan(∞)`: high parts (msun `atanhi`).
 const ATANHI: [f64; 4] = [
@@ -117,6 +124,80 @@ fn atan_nonnegative(a: f64) -> Option<f64> {
     })
 }
 
+/// The high 32 bits of `v`.
+#[inline(always)]
+fn high(v: f64) -> u32 {
+    (v.to_bits() >> 32) as u32
+}
+
+/// Whether `atan2(y, x)` takes msun's general path with `|y/x|` at least
+/// 2⁻²⁷ (and below 2⁶⁶): the arguments [`atan2_lanes`] computes itself.
+#[inline(always)]
+fn usual(y: f64, x: f64) -> bool {
+    let (ix, iy) = (high(x) & 0x7fff_ffff, high(y) & 0x7fff_ffff);
+    let ia = high((y / x).abs());
+    x.is_finite()
+        && y.is_finite()
+        && x != 0.0
+        && y != 0.0
+        && x.to_bits() != 1f64.to_bits()
+        && ix.wrapping_add(64 << 20) >= iy
+        && !(x < 0.0 && iy.wrapping_add(64 << 20) < ix)
+        && (0x3e40_0000..0x4410_0000).contains(&ia)
+}
+
+/// `atan2(y, x)` of each lane, the bits of `libm::atan2`.
+#[inline(always)]
+pub fn atan2_lanes<const L: usize>(y: Lanes<L>, x: Lanes<L>) -> Lanes<L> {
+    let a = (y / x).abs();
+    // msun's `atan` of a ≥ 0: the interval of a and its reduced argument.
+    let id: [usize; L] = std::array::from_fn(|l| {
+        let ia = high(a.0[l]);
+        if ia < 0x3fdc_0000 {
+            4
+        } else if ia < 0x3fe6_0000 {
+            0
+        } else if ia < 0x3ff3_0000 {
+            1
+        } else if ia < 0x4003_8000 {
+            2
+        } else {
+            3
+        }
+    });
+    let r = [
+        (2. * a - 1.) / (2. + a),
+        (a - 1.) / (a + 1.),
+        (a - 1.5) / (1. + 1.5 * a),
+        -1. / a,
+        a,
+    ];
+    let xr = Lanes::from_fn(|l| r[id[l]].0[l]);
+    let z = xr * xr;
+    let w = z * z;
+    let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
+    let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
+    let small = xr - xr * (s1 + s2);
+    let hi = Lanes::from_fn(|l| ATANHI[id[l] % 4]);
+    let lo = Lanes::from_fn(|l| ATANLO[id[l] % 4]);
+    let big = hi - (xr * (s1 + s2) - lo - xr);
+    let at = Lanes::select(id.map(|i| i == 4), small, big);
+    let pos = PI - (at - PI_LO);
+    let neg = (at - PI_LO) - PI;
+    Lanes::from_fn(|l| {
+        let (yl, xl) = (y.0[l], x.0[l]);
+        if !usual(yl, xl) {
+            return libm::atan2(yl, xl);
+        }
+        match (yl < 0.0, xl < 0.0) {
+            (false, false) => at.0[l],
+            (true, false) => -at.0[l],
+            (false, true) => pos.0[l],
+            (true, true) => neg.0[l],
+        }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -193,6 +274,64 @@ mod tests {
             same_bits(a, b);
             same_bits(a, b * 1e-9);
             same_bits(1.0 - 2.0 * a * a, 2.0 * a * b);
+        }
+    }
+}
+
+#[cfg(test)]
+mod lane_tests {
+    use super::*;
+
+    fn check(ys: [f64; 4], xs: [f64; 4]) {
+        let got = atan2_lanes(Lanes(ys), Lanes(xs));
+        for l in 0..4 {
+            let want = libm::atan2(ys[l], xs[l]);
+            assert_eq!(
+                got.0[l].to_bits(),
+                want.to_bits(),
+                "atan2({:e}, {:e}) = {:e}, libm {want:e}",
+                ys[l],
+                xs[l],
+                got.0[l]
+            );
+        }
+    }
+
+    #[test]
+    fn same_bits_as_libm_in_every_branch() {
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            5e-324,
+            1e-300,
+            1e300,
+            0.4375,
+            0.6875,
+            1.1875,
+            2.4375,
+            f64::from_bits(0x3e40_0000_0000_0000),
+            f64::from_bits(0x3fdb_ffff_ffff_ffff),
+        ];
+        for &y in &specials {
+            for &x in &specials {
+                check([y, -y, y, -y], [x, x, -x, -x]);
+            }
+        }
+        // Ratios across every interval, all four quadrants, and the
+        // rotation-matrix entries the Euler view takes.
+        let n = 400_000;
+        for k in 0..n {
+            let f = k as f64 / n as f64;
+            let y = 10f64.powf(-12.0 + 24.0 * f);
+            let x = 1.0 + (f * 917.0).sin() * 0.5;
+            check([y, -y, y, -y], [x, x, -x, -x]);
+            let (s, c) = (f * 40.0).sin_cos();
+            check([s, c, -s * 0.3, 0.999], [c, s, c * 1.7, -s]);
         }
     }
 }

@@ -6,6 +6,8 @@
 pub mod actuator;
 pub mod atan2;
 pub mod dynamics;
+pub mod dynamics_lanes;
+pub mod lanes;
 pub mod linearization;
 pub mod mixer;
 pub mod params;
