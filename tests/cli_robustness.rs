@@ -75,10 +75,16 @@ fn robustness_writes_the_report_and_the_sweeps() {
             .find(|r| r["scenario"] == s && r["controller"] == c)
             .unwrap()
     };
-    // The paper's continuous LQR gains are unstable under a 2 ms ZOH; the
-    // DLQR designed at 2 ms is stable and rides out the gusts.
-    assert_eq!(find("gust", "lqr")["sampled_data"]["stable"], false);
-    assert_eq!(find("gust", "dlqr")["sampled_data"]["stable"], true);
+    // The sampled-data check is made on the loop flown, with the 30 ms
+    // motor lag: no design here expects it, and all three loops are
+    // unstable — the paper's continuous LQR gains far more than the DLQR
+    // designed at 2 ms, which still rides out the gusts in 15 s.
+    let rho = |c: &str| {
+        let check = &find("gust", c)["sampled_data"];
+        assert_eq!(check["stable"], false, "{c}");
+        check["spectral_radius"].as_f64().unwrap()
+    };
+    assert!(rho("lqr") > rho("dlqr") && rho("pid") > 1.0);
     assert_eq!(find("gust", "dlqr")["status"]["status"], "completed");
     // Every sweep flight called a success ends inside its band: z held at
     // 1 m within 0.05 m in the gust sweep.

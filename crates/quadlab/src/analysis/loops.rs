@@ -43,8 +43,25 @@
 //!     out = [0  C_d] [ξ; x_d]
 //! ```
 //!
-//! Closing `v = −out` (resp. `e = −out`) gives back the controller's loop
-//! of [`super::stability::controller_closed_loop`].
+//! Closing `v = −out` (resp. `e = −out`) gives back the closed loop of
+//! the next section.
+//!
+//! # The sampled-data check
+//!
+//! The closed loop `ζ[k+1] = M ζ[k]` ([`ControlLoop::closed_loop`]) is the
+//! one of [`super::stability::controller_closed_loop`] on the lagged plant
+//! `(A_p, B_p)`, with the controller reading `C_p` through the delay line
+//! ([`LinearController::measuring`], [`LinearController::delayed`]: the
+//! delay moved from the plant's output to the controller's input, which
+//! leaves the loop unchanged). Its spectral radius ρ < 1 is the
+//! sampled-data check that `quadlab run`, sweeps and the studies report
+//! ([`spec_sampled_data_check`]): every controller is judged on the loop it
+//! flies, with the scenario's motor lag and sensor delay (without them it
+//! is the 12-state check of [`super::stability`]). The period scan for the
+//! first loss of stability re-runs the controller at each period T (design
+//! fixed) with the motor lag kept in seconds and the sensor delay kept in
+//! control periods (a delay of `d·T`; holding it in seconds would need
+//! `delay/T` line slots at the scan's shortest periods).
 //!
 //! # Continuous form
 //!
@@ -79,7 +96,10 @@ use crate::linalg::{LinalgError, zoh_discretize};
 use crate::model::state::STATE_NAMES;
 use crate::model::{QuadParams, hover_linearization};
 
-use super::stability::StabilityError;
+use super::stability::{
+    SampledDataCheck, StabilityError, controller_closed_loop, controller_sampled_data_check,
+    controller_spectral_radius,
+};
 
 /// Names of the four wrench channels at the plant input: thrust and the
 /// roll, pitch and yaw torques.
@@ -272,13 +292,7 @@ impl ControlLoop {
         plant: &QuadParams,
         path: LoopPath,
     ) -> Result<Option<Self>, StabilityError> {
-        let Some(model) = spec.linear_model(ctx, ctx.control_period).map_err(|e| {
-            StabilityError::Unsupported {
-                field: "controller".into(),
-                reason: e.to_string(),
-            }
-        })?
-        else {
+        let Some(model) = spec_model(spec, ctx, ctx.control_period)? else {
             return Ok(None);
         };
         let lin = hover_linearization(plant, 0.0);
@@ -338,6 +352,54 @@ impl ControlLoop {
         let b = block(&[&[&DMatrix::zeros(n, m)], &[&lag]]);
         let c = block(&[&[&DMatrix::identity(n, n), &DMatrix::zeros(n, m)]]);
         (a, b, c)
+    }
+
+    /// `model` as it acts on the lagged plant `(A_p, B_p)` of this loop:
+    /// reading `C_p`, through the sensor's delay line.
+    fn acting(&self, model: &LinearController, cp: &DMatrix<f64>) -> LinearController {
+        model
+            .measuring(cp)
+            .delayed(self.path.sensor_delay_steps)
+    }
+
+    /// The discrete closed loop `M` of the flown loop, `ζ[k+1] = M ζ[k]`
+    /// over `ζ = [x, w, z, ξ]`: rigid body, motor lag states (if any), the
+    /// sensor's delay line (if any) and the controller's state (module
+    /// docs, "The sampled-data check").
+    ///
+    /// # Errors
+    /// A failed discretization.
+    pub fn closed_loop(&self) -> Result<DMatrix<f64>, StabilityError> {
+        let (ap, bp, cp) = self.lagged_plant();
+        controller_closed_loop(&ap, &bp, &self.acting(&self.controller, &cp))
+    }
+
+    /// The spectral radius of [`Self::closed_loop`] (in delta form).
+    ///
+    /// # Errors
+    /// As [`Self::closed_loop`], or an eigenvalue iteration that does not
+    /// converge.
+    pub fn spectral_radius(&self) -> Result<f64, StabilityError> {
+        let (ap, bp, cp) = self.lagged_plant();
+        controller_spectral_radius(&ap, &bp, &self.acting(&self.controller, &cp))
+    }
+
+    /// The sampled-data check of this loop: ρ at the control period and
+    /// the first loss of stability over the period scan, with `model_at(T)`
+    /// the controller's model when run at T (its design fixed); the motor
+    /// lag is kept in seconds, the sensor delay in control periods (module
+    /// docs).
+    ///
+    /// # Errors
+    /// Whatever `model_at` returns, or as [`Self::spectral_radius`].
+    pub fn sampled_data_check<F>(&self, mut model_at: F) -> Result<SampledDataCheck, StabilityError>
+    where
+        F: FnMut(f64) -> Result<LinearController, StabilityError>,
+    {
+        let (ap, bp, cp) = self.lagged_plant();
+        controller_sampled_data_check(&ap, &bp, self.controller.period, |t| {
+            Ok(self.acting(&model_at(t)?, &cp))
+        })
     }
 
     /// `(A_d, B_d, C_d)`: the plant under the hold at T with the sensor
@@ -457,6 +519,62 @@ impl ControlLoop {
             report,
         }))
     }
+}
+
+/// The linear model of `spec` designed for `ctx` and run at `period`.
+fn spec_model(
+    spec: &ControllerSpec,
+    ctx: &DesignContext,
+    period: f64,
+) -> Result<Option<LinearController>, StabilityError> {
+    spec.linear_model(ctx, period)
+        .map_err(|e| StabilityError::Unsupported {
+            field: "controller".into(),
+            reason: e.to_string(),
+        })
+}
+
+/// The spectral radius of the sampled loop of the controller `spec`
+/// designed for `ctx` and run at `ctx.control_period`, on `plant` with
+/// `path` ([`ControlLoop::for_spec`], [`ControlLoop::spectral_radius`]):
+/// `None` for a controller without feedback.
+///
+/// # Errors
+/// As [`ControlLoop::for_spec`] and [`ControlLoop::spectral_radius`].
+pub fn spec_spectral_radius(
+    spec: &ControllerSpec,
+    ctx: &DesignContext,
+    plant: &QuadParams,
+    path: LoopPath,
+) -> Result<Option<f64>, StabilityError> {
+    ControlLoop::for_spec(spec, ctx, plant, path)?
+        .map(|l| l.spectral_radius())
+        .transpose()
+}
+
+/// The sampled-data check of the controller `spec` designed for `ctx`, on
+/// `plant` with `path`, at `ctx.control_period` and over the period scan
+/// ([`ControlLoop::sampled_data_check`]): `None` for a controller without
+/// feedback.
+///
+/// # Errors
+/// As [`spec_spectral_radius`].
+pub fn spec_sampled_data_check(
+    spec: &ControllerSpec,
+    ctx: &DesignContext,
+    plant: &QuadParams,
+    path: LoopPath,
+) -> Result<Option<SampledDataCheck>, StabilityError> {
+    let Some(l) = ControlLoop::for_spec(spec, ctx, plant, path)? else {
+        return Ok(None);
+    };
+    l.sampled_data_check(|t| {
+        spec_model(spec, ctx, t)?.ok_or_else(|| StabilityError::Unsupported {
+            field: "controller".into(),
+            reason: format!("{} has no feedback at period {t} s", spec.name()),
+        })
+    })
+    .map(Some)
 }
 
 impl LoopAnalysis {

@@ -21,6 +21,15 @@
 //! but it does not lose the slow poles (`ρ ≈ 1 − T·|Re λ|`) to the rounding
 //! of `1 + small` at short periods.
 //!
+//! The Schur iteration (nalgebra) does not always converge on the badly
+//! scaled 20–60-state loops of a controller with motor-lag and delay
+//! states; there ρ comes from Gelfand's formula `ρ = lim ‖M^k‖^{1/k}` at
+//! `k = 2^SQUARINGS` by repeated squaring with rescaling
+//! ([`gelfand_spectral_radius`]), which needs no convergence. It
+//! overstates ρ by at most a factor `(‖V‖‖V⁻¹‖)^{1/k}` (V the eigenvector
+//! matrix), less than 1e-7 relative for any condition number below 1e30,
+//! and resolves a slow pole `ρ = 1 − T·|Re λ|` down to `|Re λ| ≈ 1/(k T)`.
+//!
 //! [`max_stable_period`] scans T on a log grid ([`PERIOD_SCAN_MIN`] to
 //! [`PERIOD_SCAN_MAX`], [`PERIOD_SCAN_PER_DECADE`] points a decade) for the
 //! first period at which ρ ≥ 1, then bisects (in log T) between the last
@@ -44,8 +53,12 @@
 //! limits, anti-windup and the tilt limit are inactive (not modelled), the
 //! heading-frame rotation reduces to the identity, and a controller must
 //! be time-invariant from update to update (a cascade with
-//! `outer_every > 1` has no such model). [`spec_sampled_data_check`] runs
-//! the check for any registered controller.
+//! `outer_every > 1` has no such model). The plant `(A, B)` may be any
+//! state-space plant the controller measures in full: the loop of a
+//! scenario, with its motor lag and sensor delay, is formed by
+//! [`crate::analysis::loops::ControlLoop`], whose
+//! [`crate::analysis::loops::spec_sampled_data_check`] runs the check for
+//! any registered controller.
 //!
 //! # Loop-at-plant-input margins
 //!
@@ -62,12 +75,11 @@ use nalgebra::{Complex, DMatrix, SMatrix, Schur};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::controllers::{ControllerSpec, DesignContext, LinearController};
+use crate::controllers::LinearController;
 use crate::linalg::margins::{
     FrequencyResponse, LoopSystem, MarginError, MarginOptions, loop_margins,
 };
 use crate::linalg::{LinalgError, zoh_discretize};
-use crate::model::hover_linearization;
 
 /// Shortest period of the [`max_stable_period`] scan (s).
 pub const PERIOD_SCAN_MIN: f64 = 1e-6;
@@ -280,7 +292,10 @@ fn eigenvalues_of(
     if m.is_empty() {
         return Ok(Vec::new());
     }
-    let schur = Schur::try_new(m.clone(), f64::EPSILON, 100_000)
+    // LAPACK's iteration budget (dhseqr: 30·max(10, n) QR sweeps in all):
+    // a Francis iteration that has not converged by then is stalling.
+    let budget = 30 * m.nrows().max(10);
+    let schur = Schur::try_new(m.clone(), f64::EPSILON, budget)
         .ok_or(StabilityError::Eigenvalues { what })?;
     let mut ev: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
     ev.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
@@ -296,12 +311,49 @@ pub fn spectral_radius(m: &DMatrix<f64>) -> Result<f64, StabilityError> {
 }
 
 /// `max |1 + T μ|` over the eigenvalues μ of `d`: the spectral radius of
-/// `I + T d` without the rounding of `1 + small`.
+/// `I + T d` without the rounding of `1 + small`; where the Schur
+/// iteration does not converge, Gelfand's formula on `I + T d` (module
+/// docs).
 fn delta_spectral_radius(d: &DMatrix<f64>, t: f64) -> Result<f64, StabilityError> {
-    Ok(eigenvalues_of(d, "discrete closed loop")?
-        .iter()
-        .map(|mu| (Complex::new(1.0, 0.0) + mu * t).norm())
-        .fold(0.0, f64::max))
+    match eigenvalues_of(d, "discrete closed loop") {
+        Ok(ev) => Ok(ev
+            .iter()
+            .map(|mu| (Complex::new(1.0, 0.0) + mu * t).norm())
+            .fold(0.0, f64::max)),
+        Err(StabilityError::Eigenvalues { .. }) => {
+            let n = d.nrows();
+            Ok(gelfand_spectral_radius(&(DMatrix::identity(n, n) + d * t)))
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// Squarings of [`gelfand_spectral_radius`]: `k = 2^40 ≈ 1.1e12`.
+pub const SQUARINGS: u32 = 40;
+
+/// `‖M^k‖^{1/k}` (Frobenius norm) at `k = 2^SQUARINGS` by repeated
+/// squaring with rescaling (module docs); infinite for a non-finite M.
+pub fn gelfand_spectral_radius(m: &DMatrix<f64>) -> f64 {
+    let mut p = m.clone();
+    // ln ‖M^(2^j)‖ = log_scale + ln ‖p‖ with ‖p‖ = 1 after each step.
+    let mut log_scale = 0.0;
+    for _ in 0..SQUARINGS {
+        let s = p.norm();
+        if !s.is_finite() {
+            return f64::INFINITY;
+        }
+        if s == 0.0 {
+            return 0.0;
+        }
+        p /= s;
+        log_scale = 2.0 * (log_scale + s.ln());
+        p = &p * &p;
+    }
+    let s = p.norm();
+    if s == 0.0 {
+        return 0.0;
+    }
+    ((log_scale + s.ln()) / 2f64.powi(SQUARINGS as i32)).exp()
 }
 
 // ------------------------------------------------- continuous state feedback
@@ -575,61 +627,6 @@ where
         stable: spectral_radius < 1.0,
         limit: first_loss_of_stability(|t| controller_spectral_radius(a, b, &model_at(t)?))?,
     })
-}
-
-/// The linear model of `spec` designed for `ctx` and run at `period`.
-fn spec_model(
-    spec: &ControllerSpec,
-    ctx: &DesignContext,
-    period: f64,
-) -> Result<Option<LinearController>, StabilityError> {
-    spec.linear_model(ctx, period)
-        .map_err(|e| StabilityError::Unsupported {
-            field: "controller".into(),
-            reason: e.to_string(),
-        })
-}
-
-/// The spectral radius of the sampled loop of the controller `spec`
-/// designed for `ctx` and run at `period`, on the hover linearization of
-/// `ctx.params`: `None` for a controller without feedback.
-///
-/// # Errors
-/// The controller has no linear model (e.g. a multirate cascade), or as
-/// [`controller_closed_loop`].
-pub fn spec_spectral_radius(
-    spec: &ControllerSpec,
-    ctx: &DesignContext,
-    period: f64,
-) -> Result<Option<f64>, StabilityError> {
-    let lin = hover_linearization(&ctx.params, 0.0);
-    spec_model(spec, ctx, period)?
-        .map(|m| controller_spectral_radius(&to_dynamic(&lin.a), &to_dynamic(&lin.b), &m))
-        .transpose()
-}
-
-/// The sampled-data check of the controller `spec` designed for `ctx`, on
-/// the hover linearization of `ctx.params`, at `ctx.control_period`:
-/// `None` for a controller without feedback.
-///
-/// # Errors
-/// As [`spec_spectral_radius`].
-pub fn spec_sampled_data_check(
-    spec: &ControllerSpec,
-    ctx: &DesignContext,
-) -> Result<Option<SampledDataCheck>, StabilityError> {
-    if spec_model(spec, ctx, ctx.control_period)?.is_none() {
-        return Ok(None);
-    }
-    let lin = hover_linearization(&ctx.params, 0.0);
-    let (a, b) = (to_dynamic(&lin.a), to_dynamic(&lin.b));
-    let model_at = |t: f64| {
-        spec_model(spec, ctx, t)?.ok_or_else(|| StabilityError::Unsupported {
-            field: "controller".into(),
-            reason: format!("{} has no feedback at period {t} s", spec.name()),
-        })
-    };
-    controller_sampled_data_check(&a, &b, ctx.control_period, model_at).map(Some)
 }
 
 // --------------------------------------------------------------- margins

@@ -63,6 +63,55 @@ impl LinearController {
     pub fn has_feedback(&self) -> bool {
         self.d.iter().chain(self.c.iter()).any(|v| *v != 0.0)
     }
+
+    /// The controller on a plant whose state `x` it sees through `y = C x`
+    /// (`B → B C`, `D → D C`): e.g. the 12 rigid-body states of a plant
+    /// that also carries motor-lag states.
+    pub fn measuring(&self, c: &DMatrix<f64>) -> Self {
+        Self {
+            b: &self.b * c,
+            d: &self.d * c,
+            ..self.clone()
+        }
+    }
+
+    /// The controller whose measurement arrives `steps` updates late: the
+    /// delay line `z₁[k+1] = y[k]`, `z_{i+1}[k+1] = z_i[k]` comes first in
+    /// its state and the controller reads `z_steps`,
+    ///
+    /// ```text
+    /// A' = [S 0; B E A],  B' = [I; 0; …; 0],  C' = [D E  C],  D' = 0,
+    /// ```
+    ///
+    /// `S` the shift of the line, `E` the selection of its last slot.
+    /// `steps = 0` is the controller itself.
+    pub fn delayed(&self, steps: usize) -> Self {
+        if steps == 0 {
+            return self.clone();
+        }
+        let (n, ny, nu) = (self.states(), self.b.ncols(), self.d.nrows());
+        let line = steps * ny;
+        let last = line - ny;
+        let mut a = DMatrix::zeros(line + n, line + n);
+        for i in 1..steps {
+            a.view_mut((i * ny, (i - 1) * ny), (ny, ny))
+                .fill_with_identity();
+        }
+        a.view_mut((line, last), (n, ny)).copy_from(&self.b);
+        a.view_mut((line, line), (n, n)).copy_from(&self.a);
+        let mut b = DMatrix::zeros(line + n, ny);
+        b.view_mut((0, 0), (ny, ny)).fill_with_identity();
+        let mut c = DMatrix::zeros(nu, line + n);
+        c.view_mut((0, last), (nu, ny)).copy_from(&self.d);
+        c.view_mut((0, line), (nu, n)).copy_from(&self.c);
+        Self {
+            period: self.period,
+            a,
+            b,
+            c,
+            d: DMatrix::zeros(nu, ny),
+        }
+    }
 }
 
 /// One update from internal state `xi` and measurement `y`, reference zero:

@@ -508,8 +508,7 @@ impl Controller for Lqi {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::lagged::lagged_spectral_radius;
-    use crate::analysis::stability::spec_sampled_data_check;
+    use crate::analysis::loops::{LoopPath, spec_sampled_data_check};
     use crate::controllers::ControllerSpec;
     use crate::controllers::lqr::{LqrOptions, design as lqr_design};
     use crate::scenario::preset;
@@ -560,8 +559,9 @@ mod tests {
     }
 
     /// The probed small-signal model has one state per integrator, lag state
-    /// and delayed command, and the sampled-data check of the scenario path
-    /// sees a stable loop at 500 Hz.
+    /// and delayed command, and the sampled-data check of the loop each
+    /// design expects (its motor lag and sensor delay) sees a stable loop at
+    /// 500 Hz.
     #[test]
     fn internal_state_gives_the_sampled_data_check() {
         let params = QuadParams {
@@ -577,17 +577,14 @@ mod tests {
             let c = ctx(params, 0.002);
             let model = spec.linear_model(&c, 0.002).unwrap().unwrap();
             assert_eq!(model.states(), states);
-            if tau == 0.0 {
-                let check = spec_sampled_data_check(&spec, &c).unwrap().unwrap();
-                assert!(check.stable, "{check:?}");
-            }
-            // The lag-aware designs are judged on the lagged plant they expect
-            // (the check has no delay states: the delay design is not judged).
-            if delay > 0.0 {
-                continue;
-            }
-            let rho = lagged_spectral_radius(&spec, &c, tau).unwrap().unwrap();
-            assert!(rho < 1.0, "tau {tau}, delay {delay}: rho {rho}");
+            let path = LoopPath {
+                sensor_delay_steps: (delay / 0.002_f64).round() as usize,
+                motor_time_constant: tau,
+            };
+            let check = spec_sampled_data_check(&spec, &c, &params, path)
+                .unwrap()
+                .unwrap();
+            assert!(check.stable, "tau {tau}, delay {delay}: {check:?}");
         }
     }
 

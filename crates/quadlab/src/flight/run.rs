@@ -3,8 +3,8 @@
 
 use thiserror::Error;
 
-use crate::analysis::loops::{ControlLoop, LoopPath};
-use crate::analysis::stability::{SampledDataCheck, StabilityError, spec_sampled_data_check};
+use crate::analysis::loops::{ControlLoop, LoopPath, spec_sampled_data_check};
+use crate::analysis::stability::{SampledDataCheck, StabilityError};
 use crate::analysis::{FlightMetrics, flight_metrics};
 use crate::controllers::{ControlError, DesignContext};
 use crate::disturbances::Environment;
@@ -76,15 +76,24 @@ pub fn run_with_design(s: &Scenario, nominal: &QuadParams) -> Result<SimResult, 
 /// # Errors
 /// As [`ControlLoop::for_spec`].
 pub fn control_loop(s: &Scenario) -> Result<Option<ControlLoop>, StabilityError> {
-    let ctx = DesignContext {
+    ControlLoop::for_spec(&s.controller, &design_context(s), &s.params, loop_path(s))
+}
+
+/// What the scenario's controller is designed for: its `design_params` at
+/// its control period.
+fn design_context(s: &Scenario) -> DesignContext {
+    DesignContext {
         params: s.design_params,
         control_period: s.sim.control_period,
-    };
-    let path = LoopPath {
+    }
+}
+
+/// The scenario's sensor delay (in control periods) and motor lag.
+fn loop_path(s: &Scenario) -> LoopPath {
+    LoopPath {
         sensor_delay_steps: (s.sensor.delay / s.sim.control_period).round() as usize,
         motor_time_constant: s.actuator.motor_time_constant,
-    };
-    ControlLoop::for_spec(&s.controller, &ctx, &s.params, path)
+    }
 }
 
 /// The metrics of `result`, a flight of scenario `s`: judged against the
@@ -217,16 +226,13 @@ impl Controller for EffectivenessMismatch<'_> {
     }
 }
 
-/// The sampled-data check of the scenario's controller on the hover
-/// linearization of its nominal parameters, at its control period: `None`
-/// for a controller without feedback, `Some(Err(reason))` when the check
-/// cannot be made (e.g. a multirate cascade).
+/// The sampled-data check of the scenario's controller on the loop it
+/// flies ([`control_loop`]: the hover linearization of its plant, its motor
+/// lag and sensor delay, at its control period): `None` for a controller
+/// without feedback, `Some(Err(reason))` when the check cannot be made
+/// (e.g. a multirate cascade).
 pub fn sampled_data_check(s: &Scenario) -> Option<Result<SampledDataCheck, String>> {
-    let ctx = DesignContext {
-        params: s.design_params,
-        control_period: s.sim.control_period,
-    };
-    spec_sampled_data_check(&s.controller, &ctx)
+    spec_sampled_data_check(&s.controller, &design_context(s), &s.params, loop_path(s))
         .map_err(|e| e.to_string())
         .transpose()
 }
@@ -257,5 +263,37 @@ mod tests {
         let a = run(&s).unwrap();
         let b = run_with_design(&s, &nominal).unwrap();
         assert_eq!(a.trajectory, b.trajectory);
+    }
+
+    /// The check is made on the loop flown: with a 30 ms motor lag the LQI
+    /// designed for it is stable and the one designed without it is not;
+    /// without a lag it is the 12-state check of the paper's LQR.
+    #[test]
+    fn the_sampled_data_check_flies_the_scenarios_motor_lag() {
+        use crate::analysis::stability::sampled_data_check_12;
+        use crate::controllers::lqi::LqiOptions;
+        use crate::controllers::lqr::{LqrOptions, design};
+        let mut s = crate::scenario::preset("paper-case1").unwrap_or_else(|| unreachable!());
+        s.sim.control_period = 2e-3;
+        s.sim.dt = 5e-4;
+        let lin = crate::model::hover_linearization(&s.params, 0.0);
+        let k = design(&s.params, &LqrOptions::default(), 2e-3).unwrap().k;
+        let plain = sampled_data_check_12(&lin.a, &lin.b, &k, 2e-3).unwrap();
+        s.controller = ControllerSpec::Lqr(LqrOptions::default());
+        let check = sampled_data_check(&s).unwrap().unwrap();
+        assert_eq!(check, plain);
+
+        s.actuator.motor_time_constant = 0.03;
+        let lqi = |tau: f64| {
+            ControllerSpec::Lqi(Box::new(LqiOptions {
+                motor_time_constant: tau,
+                ..LqiOptions::default()
+            }))
+        };
+        s.controller = lqi(0.03);
+        let aware = sampled_data_check(&s).unwrap().unwrap();
+        s.controller = lqi(0.0);
+        let unaware = sampled_data_check(&s).unwrap().unwrap();
+        assert!(aware.stable && !unaware.stable, "{aware:?} {unaware:?}");
     }
 }

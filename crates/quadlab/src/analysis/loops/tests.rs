@@ -296,6 +296,58 @@ fn closing_the_broken_loops_gives_the_controller_closed_loop() {
     }
 }
 
+/// The check's closed loop (delay line at the controller's input) and the
+/// broken loops closed again (delay chain at the plant's output) are the
+/// same loop, with a motor lag and a sensor delay.
+#[test]
+fn the_checked_loop_is_the_broken_loops_closed_with_lag_and_delay() {
+    let path = LoopPath {
+        sensor_delay_steps: 2,
+        motor_time_constant: 0.03,
+    };
+    for (name, period) in [("pid", 2e-3), ("dlqr", 2e-3)] {
+        let l = spec_loop(name, period, path);
+        let rho = l.spectral_radius().unwrap();
+        let g = crate::analysis::stability::gelfand_spectral_radius;
+        for at in BreakPoint::ALL {
+            let sys = l.loop_system(LoopForm::Sampled, at).unwrap().unwrap();
+            let cl = g(&sys.closed_loop_matrix().unwrap());
+            assert!((cl - rho).abs() < 1e-8, "{name} {at:?}: {cl} vs {rho}");
+        }
+        // the lag and the delay change the loop
+        let plain = spec_loop(name, period, LoopPath::default());
+        assert!((plain.spectral_radius().unwrap() - rho).abs() > 1e-6, "{name}");
+    }
+}
+
+/// `ẋ = u`, `u = −k x` measured one period late at period T: the discrete
+/// loop `x[k+1] = x[k] − kT x[k−1]`, characteristic polynomial
+/// `z² − z + kT`, whose roots for `kT > 1/4` are complex with `|z| = √(kT)`:
+/// stable iff `kT < 1`.
+#[test]
+fn a_delayed_integrator_has_its_analytic_spectral_radius() {
+    let t = 0.01;
+    for kt in [0.5, 0.9, 1.2] {
+        let rho = integrator_loop(kt / t, t, 1).spectral_radius().unwrap();
+        assert!((rho - kt.sqrt()).abs() < 1e-12, "kT {kt}: {rho}");
+        let check = integrator_loop(kt / t, t, 1)
+            .sampled_data_check(|p| {
+                Ok(LinearController::static_gain(
+                    DMatrix::from_element(1, 1, -kt / t),
+                    p,
+                ))
+            })
+            .unwrap();
+        assert_eq!(check.stable, kt < 1.0);
+        // the delay is held in periods: stable while k T < 1
+        let limit = check.limit.max_stable_period();
+        if kt < 1.0 {
+            let tmax = limit.unwrap();
+            assert!((tmax * kt / t - 1.0).abs() < 2e-3, "{tmax}");
+        }
+    }
+}
+
 #[test]
 fn pid_gain_margins_bound_the_stable_loop_gain() {
     // Scale wrench channel i by g (column i of B): stable just inside the

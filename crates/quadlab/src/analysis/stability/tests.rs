@@ -1,4 +1,7 @@
 use super::*;
+use crate::analysis::loops::{LoopPath, spec_sampled_data_check};
+use crate::controllers::{ControllerSpec, DesignContext};
+use crate::model::hover_linearization;
 use crate::controllers::cascade::{CASCADE_STATE_NAMES, CascadeOptions, PidCascade};
 use crate::controllers::lqr::{LqrOptions, design};
 use crate::controllers::pid::Discretization;
@@ -167,7 +170,12 @@ fn cascade_sampled_data_numbers() {
             params: p,
             control_period: period,
         };
-        spec_sampled_data_check(&ControllerSpec::Pid(Box::new(opts.clone())), &ctx)
+        spec_sampled_data_check(
+            &ControllerSpec::Pid(Box::new(opts.clone())),
+            &ctx,
+            &p,
+            LoopPath::default(),
+        )
     };
     let ms = check(&opts, 1e-3).unwrap().unwrap();
     let us = check(&opts, 2e-5).unwrap().unwrap();
@@ -241,4 +249,41 @@ fn result_structs_serialize() {
     let poles = closed_loop_poles(&a, &b, &k).unwrap();
     let v = serde_json::to_value(&poles).unwrap();
     assert_eq!(v["eigenvalues"].as_array().unwrap().len(), 12);
+}
+
+/// Gelfand's formula on non-normal matrices with known eigenvalues.
+#[test]
+fn gelfand_radius_of_a_triangular_matrix() {
+    let m = DMatrix::from_row_slice(3, 3, &[0.999, 1e4, 0.0, 0.0, 0.5, 1e6, 0.0, 0.0, -0.9]);
+    assert!((gelfand_spectral_radius(&m) - 0.999).abs() < 1e-9);
+    let m = DMatrix::from_row_slice(2, 2, &[1.0001, 1.0, 0.0, 0.2]);
+    assert!((gelfand_spectral_radius(&m) - 1.0001).abs() < 1e-9);
+}
+
+/// Where the Schur iteration converges, Gelfand's formula on the lagged
+/// LQI loop agrees with the eigenvalues.
+#[test]
+fn gelfand_agrees_with_the_eigenvalues_on_a_lagged_loop() {
+    use crate::analysis::loops::ControlLoop;
+    use crate::controllers::lqi::LqiOptions;
+    let ctx = DesignContext {
+        params: QuadParams::default(),
+        control_period: 0.002,
+    };
+    let lqi = ControllerSpec::Lqi(Box::new(LqiOptions {
+        motor_time_constant: 0.03,
+        ..LqiOptions::default()
+    }));
+    let path = LoopPath {
+        sensor_delay_steps: 0,
+        motor_time_constant: 0.03,
+    };
+    let m = ControlLoop::for_spec(&lqi, &ctx, &ctx.params, path)
+        .unwrap()
+        .unwrap()
+        .closed_loop()
+        .unwrap();
+    let schur = spectral_radius(&m).unwrap();
+    let gelfand = gelfand_spectral_radius(&m);
+    assert!(schur < 1.0 && (schur - gelfand).abs() < 1e-9, "{schur} {gelfand}");
 }

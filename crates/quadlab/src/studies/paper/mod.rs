@@ -23,9 +23,9 @@ pub use claims::{ClaimCheck, Verdict};
 pub use cost::OpsPerUpdate;
 pub use runs::{PaperRun, Variant, fly_all, fly_euler_case2};
 
+use crate::analysis::loops::{LoopPath, spec_sampled_data_check, spec_spectral_radius};
 use crate::analysis::stability::{
     SampledDataCheck, StabilityError, sampled_data_check_12, sampled_spectral_radius,
-    spec_sampled_data_check, spec_spectral_radius,
 };
 use crate::controllers::lqr::{Gain, LqrOptions, QOrder, design, paper_printed_gain};
 use crate::controllers::{ControllerSpec, DesignContext};
@@ -130,7 +130,12 @@ pub fn run() -> Result<PaperStudy, StudyError> {
         lqr: sampled_data_check_12(&lin.a, &lin.b, &k_a.k, PAPER_DT)?,
         pid: {
             let (spec, ctx) = pid_at(&params, PAPER_DT);
-            feedback(spec_sampled_data_check(&spec, &ctx)?)?
+            feedback(spec_sampled_data_check(
+                &spec,
+                &ctx,
+                &params,
+                LoopPath::default(),
+            )?)?
         },
         lqr_rho_at_1khz: sampled_spectral_radius(
             &to_dyn(&lin.a),
@@ -140,7 +145,12 @@ pub fn run() -> Result<PaperStudy, StudyError> {
         )?,
         pid_rho_at_1khz: {
             let (spec, ctx) = pid_at(&params, 1e-3);
-            feedback(spec_spectral_radius(&spec, &ctx, 1e-3)?)?
+            feedback(spec_spectral_radius(
+                &spec,
+                &ctx,
+                &params,
+                LoopPath::default(),
+            )?)?
         },
     };
     Ok(PaperStudy {
