@@ -1,4 +1,5 @@
-//! `quadlab compare --controller NAME=FILE ... --sweep FILE ... --out DIR [--threads T]`.
+//! `quadlab compare SPEC.toml --out DIR [--threads T]`, or
+//! `quadlab compare --controller NAME=FILE ... --sweep FILE ... --out DIR`.
 
 use std::path::PathBuf;
 
@@ -6,23 +7,32 @@ use clap::Args;
 
 use super::CliError;
 use super::progress::Bar;
-use quadlab::studies::compare::{compare, load_controller, wilson};
+use quadlab::studies::compare::{CompareSpec, compare, load_controller, wilson};
 
 /// Arguments of `quadlab compare`.
 #[derive(Debug, Args)]
 pub struct CompareArgs {
+    /// A comparison spec (entrants, single flights, sweeps), e.g.
+    /// tuning/fair-compare.toml; or give --controller and --sweep instead.
+    #[arg(conflicts_with_all = ["controllers", "sweeps"], required_unless_present = "controllers")]
+    pub spec: Option<PathBuf>,
     /// An entrant: NAME=FILE, FILE holding one [controller] table (e.g. a
     /// tuning's controller.toml). Two or more.
     #[arg(
         long = "controller",
         value_name = "NAME=FILE",
-        required = true,
+        requires = "sweeps",
         num_args = 1
     )]
     pub controllers: Vec<String>,
     /// A sweep file whose plants, seeds and uncertainty every entrant flies
     /// (its own `controllers` are replaced).
-    #[arg(long = "sweep", value_name = "FILE", required = true, num_args = 1)]
+    #[arg(
+        long = "sweep",
+        value_name = "FILE",
+        requires = "controllers",
+        num_args = 1
+    )]
     pub sweeps: Vec<PathBuf>,
     /// Output folder.
     #[arg(long)]
@@ -39,23 +49,26 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         Some(t) => t,
         None => std::thread::available_parallelism().map_or(1, usize::from),
     };
-    if args.controllers.len() < 2 {
-        return Err(CliError::input("--controller: give at least two entrants"));
-    }
-    let mut entrants = Vec::new();
-    for c in &args.controllers {
-        let (name, file) = c
-            .split_once('=')
-            .ok_or_else(|| CliError::input(format!("--controller {c}: allowed: NAME=FILE")))?;
-        let spec = load_controller(std::path::Path::new(file))
-            .map_err(|e| CliError::input(format!("--controller {name}: {e}")))?;
-        entrants.push((name.to_string(), spec));
-    }
+    let spec = match &args.spec {
+        Some(path) => CompareSpec::load(path).map_err(CliError::input)?,
+        None => {
+            let mut entrants = Vec::new();
+            for c in &args.controllers {
+                let (name, file) = c.split_once('=').ok_or_else(|| {
+                    CliError::input(format!("--controller {c}: allowed: NAME=FILE"))
+                })?;
+                let spec = load_controller(std::path::Path::new(file))
+                    .map_err(|e| CliError::input(format!("--controller {name}: {e}")))?;
+                entrants.push((name.to_string(), spec));
+            }
+            CompareSpec::new(entrants, args.sweeps.clone())
+                .map_err(|e| CliError::input(format!("--controller: {e}")))?
+        }
+    };
     let bar = Bar::new("flights");
-    let outcomes = compare(&entrants, &args.sweeps, &args.out, threads, &bar)
-        .map_err(super::sweep::cli_err)?;
-    for o in &outcomes {
-        println!("{}", o.sweep);
+    let comparison = compare(&spec, &args.out, threads, &bar).map_err(super::sweep::cli_err)?;
+    for o in comparison.cases.iter().chain(&comparison.sweeps) {
+        println!("{}", o.name);
         for g in &o.groups {
             let (lo, hi) = wilson(g.successes, g.flights);
             println!(
@@ -70,6 +83,7 @@ pub fn run(args: &CompareArgs) -> Result<(), CliError> {
         }
         println!("  verdict: {}", o.verdict);
     }
+    println!("verdict: {}", comparison.verdict);
     println!(
         "wrote {}/report.md, report.html, comparison.json",
         args.out.display()

@@ -31,7 +31,7 @@ pub use classical::{ClassicalMargins, Crossing};
 pub use disk::DiskMargin;
 pub use error::MarginError;
 pub use freqresp::FrequencyResponse;
-pub use system::LoopSystem;
+pub use system::{LoopSystem, robust_schur_eigenvalues};
 
 use nalgebra::{Complex, DMatrix};
 

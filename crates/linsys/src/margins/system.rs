@@ -191,13 +191,35 @@ fn schur_eigenvalues(
     m: DMatrix<f64>,
     what: &'static str,
 ) -> Result<Vec<Complex<f64>>, MarginError> {
-    let schur =
-        Schur::try_new(m, f64::EPSILON, 100_000).ok_or(MarginError::NoConvergence { what })?;
-    let ev: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    let ev = robust_schur_eigenvalues(m).ok_or(MarginError::NoConvergence { what })?;
     // Overflow inside the iteration (entries near f64::MAX) is a failure too.
     if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
         Ok(ev)
     } else {
         Err(MarginError::NoConvergence { what })
     }
+}
+
+/// Eigenvalues from the real Schur form (nalgebra's Francis QR) with the
+/// iteration budget of LAPACK's `dhseqr` (30·max(10, n) sweeps in all).
+/// Where the iteration stalls — it does on some badly scaled 20–60-state
+/// loops with motor-lag and delay states — it is run again after
+/// Parlett–Reinsch balancing (an exact diagonal similarity by powers of 2,
+/// what LAPACK's `dgeev` does by default), then with the deflation
+/// tolerance relaxed from ε to 64 ε (balanced, then not). `None` when all
+/// four stall.
+pub fn robust_schur_eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+    let budget = 30 * m.nrows().max(10);
+    let mut balanced = m.clone();
+    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
+    let attempts = [
+        (&m, f64::EPSILON),
+        (&balanced, f64::EPSILON),
+        (&balanced, 64.0 * f64::EPSILON),
+        (&m, 64.0 * f64::EPSILON),
+    ];
+    attempts.into_iter().find_map(|(a, eps)| {
+        Schur::try_new(a.clone(), eps, budget)
+            .map(|s| s.complex_eigenvalues().iter().copied().collect())
+    })
 }

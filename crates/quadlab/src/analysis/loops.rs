@@ -357,9 +357,7 @@ impl ControlLoop {
     /// `model` as it acts on the lagged plant `(A_p, B_p)` of this loop:
     /// reading `C_p`, through the sensor's delay line.
     fn acting(&self, model: &LinearController, cp: &DMatrix<f64>) -> LinearController {
-        model
-            .measuring(cp)
-            .delayed(self.path.sensor_delay_steps)
+        model.measuring(cp).delayed(self.path.sensor_delay_steps)
     }
 
     /// The discrete closed loop `M` of the flown loop, `ζ[k+1] = M ζ[k]`

@@ -21,9 +21,12 @@
 //! but it does not lose the slow poles (`ρ ≈ 1 − T·|Re λ|`) to the rounding
 //! of `1 + small` at short periods.
 //!
-//! The Schur iteration (nalgebra) does not always converge on the badly
-//! scaled 20–60-state loops of a controller with motor-lag and delay
-//! states; there ρ comes from Gelfand's formula `ρ = lim ‖M^k‖^{1/k}` at
+//! Eigenvalues come from the real Schur form
+//! ([`crate::linalg::margins::robust_schur_eigenvalues`]: LAPACK's
+//! iteration budget, balancing and a relaxed tolerance where nalgebra's
+//! Francis iteration stalls). Where even that stalls on the badly scaled
+//! 20–60-state loops of a controller with motor-lag and delay states, ρ
+//! comes from Gelfand's formula `ρ = lim ‖M^k‖^{1/k}` at
 //! `k = 2^SQUARINGS` by repeated squaring with rescaling
 //! ([`gelfand_spectral_radius`]), which needs no convergence. It
 //! overstates ρ by at most a factor `(‖V‖‖V⁻¹‖)^{1/k}` (V the eigenvector
@@ -71,13 +74,14 @@
 //! crossing located to machine precision on a pole-adapted frequency grid
 //! (no fixed scan range), the closed loop `A − B K` required to be stable.
 
-use nalgebra::{Complex, DMatrix, SMatrix, Schur};
+use nalgebra::{Complex, DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::controllers::LinearController;
 use crate::linalg::margins::{
     FrequencyResponse, LoopSystem, MarginError, MarginOptions, loop_margins,
+    robust_schur_eigenvalues,
 };
 use crate::linalg::{LinalgError, zoh_discretize};
 
@@ -292,12 +296,7 @@ fn eigenvalues_of(
     if m.is_empty() {
         return Ok(Vec::new());
     }
-    // LAPACK's iteration budget (dhseqr: 30·max(10, n) QR sweeps in all):
-    // a Francis iteration that has not converged by then is stalling.
-    let budget = 30 * m.nrows().max(10);
-    let schur = Schur::try_new(m.clone(), f64::EPSILON, budget)
-        .ok_or(StabilityError::Eigenvalues { what })?;
-    let mut ev: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    let mut ev = robust_schur_eigenvalues(m.clone()).ok_or(StabilityError::Eigenvalues { what })?;
     ev.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
     Ok(ev)
 }
@@ -607,10 +606,15 @@ pub fn controller_spectral_radius(
 
 /// The sampled-data check of a controller on `(A, B)`: ρ at `period` and
 /// the first loss of stability over the period scan, with `model_at(T)` the
-/// controller's linear model when run at T (its design fixed).
+/// controller's linear model when run at T (its design fixed). A
+/// controller that refuses to run at a scanned period
+/// ([`StabilityError::Unsupported`], e.g. a forward-Euler PID filter with
+/// `N·T ≥ 2`, whose pole `1 − N T` is then outside the unit circle) counts
+/// as unstable there.
 ///
 /// # Errors
-/// Whatever `model_at` returns, or as [`controller_closed_loop`].
+/// Whatever `model_at` returns at `period` (and any other error at another
+/// period), or as [`controller_closed_loop`].
 pub fn controller_sampled_data_check<F>(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -625,7 +629,11 @@ where
         period,
         spectral_radius,
         stable: spectral_radius < 1.0,
-        limit: first_loss_of_stability(|t| controller_spectral_radius(a, b, &model_at(t)?))?,
+        limit: first_loss_of_stability(|t| match model_at(t) {
+            Ok(m) => controller_spectral_radius(a, b, &m),
+            Err(StabilityError::Unsupported { .. }) => Ok(f64::INFINITY),
+            Err(e) => Err(e),
+        })?,
     })
 }
 

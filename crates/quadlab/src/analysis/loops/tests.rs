@@ -316,7 +316,10 @@ fn the_checked_loop_is_the_broken_loops_closed_with_lag_and_delay() {
         }
         // the lag and the delay change the loop
         let plain = spec_loop(name, period, LoopPath::default());
-        assert!((plain.spectral_radius().unwrap() - rho).abs() > 1e-6, "{name}");
+        assert!(
+            (plain.spectral_radius().unwrap() - rho).abs() > 1e-6,
+            "{name}"
+        );
     }
 }
 

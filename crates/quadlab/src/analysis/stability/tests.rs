@@ -1,12 +1,12 @@
 use super::*;
 use crate::analysis::loops::{LoopPath, spec_sampled_data_check};
-use crate::controllers::{ControllerSpec, DesignContext};
-use crate::model::hover_linearization;
 use crate::controllers::cascade::{CASCADE_STATE_NAMES, CascadeOptions, PidCascade};
 use crate::controllers::lqr::{LqrOptions, design};
 use crate::controllers::pid::Discretization;
+use crate::controllers::{ControllerSpec, DesignContext};
 use crate::model::QuadParams;
 use crate::model::StateVec;
+use crate::model::hover_linearization;
 use crate::model::state::idx;
 use crate::sim::Controller;
 use nalgebra::DVector;
@@ -285,5 +285,8 @@ fn gelfand_agrees_with_the_eigenvalues_on_a_lagged_loop() {
         .unwrap();
     let schur = spectral_radius(&m).unwrap();
     let gelfand = gelfand_spectral_radius(&m);
-    assert!(schur < 1.0 && (schur - gelfand).abs() < 1e-9, "{schur} {gelfand}");
+    assert!(
+        schur < 1.0 && (schur - gelfand).abs() < 1e-9,
+        "{schur} {gelfand}"
+    );
 }
