@@ -618,6 +618,13 @@ fn build_document(
     ));
     b.push(Block::Heading {
         level: 2,
+        text: "Both tuned to one specification".to_string(),
+    });
+    b.push(Block::Paragraph(
+        "The paper compares a hand-tuned PID with an LQR of chosen weights. The fair question — which structure is better for a real vehicle when each is designed as well as it can be — is answered by the comparison report: the paper's PID, and a PID cascade and an LQI (LQR with integral action, designed for the 30 ms motor lag) each tuned by `quadlab tune` with the same specification and budget (`tuning/fair-pid.toml`, `tuning/fair-lqi.toml`), flown on this report's three cases on the nonlinear plant with rotor limits, the motor lag and 500 Hz control, and on the robustness sweeps, with success rates, metrics, margins, effort and its verdict. Run `quadlab compare tuning/fair-compare.toml --out results/compare`; the report is `results/compare/report.html` (`../compare/report.html` from this report's default folder). Its numbers are not repeated here: they come from that run.".to_string(),
+    ));
+    b.push(Block::Heading {
+        level: 2,
         text: "LQR gains: paper vs computed".to_string(),
     });
     b.push(Block::Paragraph(format!(
