@@ -49,6 +49,7 @@ __all__ = [
     "margins",
     "simulate",
     "sweep",
+    "tune",
     "paper",
 ]
 
@@ -314,6 +315,40 @@ def sweep(
     if threads is not None and threads < 0:
         raise ValueError(f"--threads {threads}: allowed: an integer >= 1")
     return json.loads(_quadlab.sweep(text, is_dict, os.fspath(out), threads))
+
+
+def tune(
+    spec: Union[PathLike, Mapping[str, Any]],
+    out: PathLike,
+    threads: Optional[int] = None,
+) -> dict:
+    """Tune a controller, as ``quadlab tune SPEC --out OUT [--threads T]``:
+    the same ``controller.toml``, ``tuning.json`` and reports in ``out``;
+    calling it again with the same ``out`` resumes from its checkpoint.
+
+    ``spec`` is a tuning spec TOML path (``tuning/*.toml``), or a dict with
+    its keys (relative scenario paths are then taken from the current
+    directory). The result does not depend on ``threads`` (default: the
+    available cores).
+
+    Returns ``tuning.json`` as a dict — ``final_parameters``,
+    ``generations`` (each generation's ``best`` and ``median`` cost),
+    ``start`` and ``tuned`` evaluations, ``evaluations``, ``wall_time_s``
+    (the only figure that is not reproducible) — plus ``controller``, the
+    tuned ``[controller]`` table as a dict, which flies as the
+    ``controller`` key of a scenario dict given to :func:`simulate`.
+    Ctrl-C raises ``KeyboardInterrupt`` at once; the tuning finishes on its
+    worker thread in the background.
+    """
+    text, is_dict = _source(spec, "tuning spec")
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)):
+        raise ValueError(f"--threads {threads!r}: allowed: an integer >= 1")
+    if threads is not None and threads < 0:
+        raise ValueError(f"--threads {threads}: allowed: an integer >= 1")
+    record, controller = _quadlab.tune(text, is_dict, os.fspath(out), threads)
+    result: dict = json.loads(record)
+    result["controller"] = json.loads(controller)
+    return result
 
 
 def paper(out: PathLike) -> dict:

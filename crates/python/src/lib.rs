@@ -576,6 +576,71 @@ fn sweep_error(e: SweepError) -> PyErr {
     }
 }
 
+/// `threads` checked and capped as the command line does (default: the
+/// available cores).
+fn worker_threads(threads: Option<usize>) -> PyResult<usize> {
+    match threads {
+        Some(t) if !(1..=quadlab::studies::sweep::MAX_THREADS).contains(&t) => Err(value_error(
+            format!(
+                "--threads {t}: allowed: an integer in 1..={}",
+                quadlab::studies::sweep::MAX_THREADS
+            ),
+        )),
+        Some(t) => Ok(t),
+        None => Ok(std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(quadlab::studies::sweep::MAX_THREADS)),
+    }
+}
+
+/// Origin of a tuning spec given as a dict, in messages.
+const TUNE_DICT: &str = "tuning spec dict";
+
+/// Runs (or resumes) a tuning (a spec TOML path, or with `is_dict` the JSON
+/// text of a dict) into `out` as `quadlab tune SPEC --out OUT [--threads
+/// T]` does; returns `(tuning_json, controller_json)`: `tuning.json`'s text
+/// and the tuned `[controller]` table as JSON.
+#[pyfunction]
+#[pyo3(signature = (spec, is_dict, out, threads))]
+fn tune(
+    py: Python<'_>,
+    spec: String,
+    is_dict: bool,
+    out: PathBuf,
+    threads: Option<usize>,
+) -> PyResult<(String, String)> {
+    use quadlab::studies::tune::{SpecError, TuneError, TuneSpec};
+    let (spec, shown) = guarded(|| {
+        let loaded = if is_dict {
+            let text = dict_to_toml(&spec, TUNE_DICT)?;
+            let here = std::env::current_dir().map_err(runtime_error)?;
+            TuneSpec::from_toml(&text, TUNE_DICT, &here)
+        } else {
+            TuneSpec::load(Path::new(&spec))
+        };
+        let shown = if is_dict { TUNE_DICT.to_string() } else { spec.clone() };
+        match loaded {
+            Ok(s) => Ok((s, shown)),
+            Err(e @ SpecError::Invalid { .. }) => Err(value_error(e)),
+            Err(e) => Err(runtime_error(e)),
+        }
+    })?;
+    let threads = worker_threads(threads)?;
+    let dir = out.clone();
+    let outcome = run_interruptible(py, None, move || {
+        studies::tune::tune(&spec, &shown, &dir, threads, &studies::Silent)
+    })?
+    .map_err(|e| match e {
+        TuneError::Input(m) => value_error(m),
+        e => runtime_error(e),
+    })?;
+    let path = out.join("tuning.json");
+    let record = std::fs::read_to_string(&path)
+        .map_err(|e| runtime_error(format!("{}: {e}", path.display())))?;
+    let controller = serde_json::to_string(&outcome.controller).map_err(runtime_error)?;
+    Ok((record, controller))
+}
+
 /// Runs (or resumes) a sweep (a TOML path, or with `is_dict` the JSON text
 /// of a dict) into `out` as `quadlab sweep CONFIG --out OUT
 /// [--threads T]` does, figures included; returns `summary.json`'s text.
@@ -597,18 +662,7 @@ fn sweep(
             SweepConfig::load(Path::new(&config)).map_err(value_error)
         }
     })?;
-    let threads = match threads {
-        Some(t) if !(1..=quadlab::studies::sweep::MAX_THREADS).contains(&t) => {
-            return Err(value_error(format!(
-                "--threads {t}: allowed: an integer in 1..={}",
-                quadlab::studies::sweep::MAX_THREADS
-            )));
-        }
-        Some(t) => t,
-        None => std::thread::available_parallelism()
-            .map_or(1, |n| n.get())
-            .min(quadlab::studies::sweep::MAX_THREADS),
-    };
+    let threads = worker_threads(threads)?;
     let cancel = Arc::new(AtomicBool::new(false));
     let flag = CancelFlag(cancel.clone());
     let dir = out.clone();
@@ -661,6 +715,7 @@ fn _quadlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(margins, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(tune, m)?)?;
     m.add_function(wrap_pyfunction!(paper, m)?)?;
     Ok(())
 }
