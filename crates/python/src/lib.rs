@@ -580,12 +580,12 @@ fn sweep_error(e: SweepError) -> PyErr {
 /// available cores).
 fn worker_threads(threads: Option<usize>) -> PyResult<usize> {
     match threads {
-        Some(t) if !(1..=quadlab::studies::sweep::MAX_THREADS).contains(&t) => Err(value_error(
-            format!(
+        Some(t) if !(1..=quadlab::studies::sweep::MAX_THREADS).contains(&t) => {
+            Err(value_error(format!(
                 "--threads {t}: allowed: an integer in 1..={}",
                 quadlab::studies::sweep::MAX_THREADS
-            ),
-        )),
+            )))
+        }
         Some(t) => Ok(t),
         None => Ok(std::thread::available_parallelism()
             .map_or(1, |n| n.get())
@@ -618,7 +618,11 @@ fn tune(
         } else {
             TuneSpec::load(Path::new(&spec))
         };
-        let shown = if is_dict { TUNE_DICT.to_string() } else { spec.clone() };
+        let shown = if is_dict {
+            TUNE_DICT.to_string()
+        } else {
+            spec.clone()
+        };
         match loaded {
             Ok(s) => Ok((s, shown)),
             Err(e @ SpecError::Invalid { .. }) => Err(value_error(e)),
