@@ -207,19 +207,25 @@ fn schur_eigenvalues(
 /// Parlett–Reinsch balancing (an exact diagonal similarity by powers of 2,
 /// what LAPACK's `dgeev` does by default), then with the deflation
 /// tolerance relaxed from ε to 64 ε (balanced, then not). `None` when all
-/// four stall.
+/// stall. Balancing is skipped for a matrix with entries beyond 1e150 (or
+/// not finite): its power-of-2 scaling would overflow and never settle.
 pub fn robust_schur_eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
     let budget = 30 * m.nrows().max(10);
-    let mut balanced = m.clone();
-    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
-    let attempts = [
-        (&m, f64::EPSILON),
-        (&balanced, f64::EPSILON),
-        (&balanced, 64.0 * f64::EPSILON),
-        (&m, 64.0 * f64::EPSILON),
-    ];
-    attempts.into_iter().find_map(|(a, eps)| {
+    let schur = |a: &DMatrix<f64>, eps: f64| {
         Schur::try_new(a.clone(), eps, budget)
             .map(|s| s.complex_eigenvalues().iter().copied().collect())
-    })
+    };
+    if let Some(ev) = schur(&m, f64::EPSILON) {
+        return Some(ev);
+    }
+    if m.iter().all(|v| v.abs() < 1e150) {
+        let mut balanced = m.clone();
+        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
+        if let Some(ev) =
+            schur(&balanced, f64::EPSILON).or_else(|| schur(&balanced, 64.0 * f64::EPSILON))
+        {
+            return Some(ev);
+        }
+    }
+    schur(&m, 64.0 * f64::EPSILON)
 }

@@ -174,7 +174,18 @@ impl ControllerKind for LqiOptions {
             non_negative(&format!("{prefix}q_diag[{i}]"), *q)?;
         }
         for (i, q) in self.q_int.iter().enumerate() {
-            non_negative(&format!("{prefix}q_int[{i}]"), *q)?;
+            // An unweighted integrator is a pole at z = 1 the cost never
+            // sees: (A, Q^½) is not detectable and the Riccati equation has
+            // no stabilizing solution.
+            if !(q.is_finite() && *q > 0.0) {
+                return Err(FieldError::new(
+                    format!("{prefix}q_int[{i}]"),
+                    q,
+                    "must be a finite number > 0 (an unweighted integrator is undetectable: \
+                     the Riccati equation has no stabilizing solution; for no integral action \
+                     use kind = \"lqr\")",
+                ));
+            }
         }
         for (i, r) in self.r_diag.iter().enumerate() {
             positive(&format!("{prefix}r_diag[{i}]"), *r)?;
@@ -586,6 +597,18 @@ mod tests {
                 .unwrap();
             assert!(check.stable, "tau {tau}, delay {delay}: {check:?}");
         }
+    }
+
+    /// A zero integrator weight is refused by name before the design fails.
+    #[test]
+    fn an_unweighted_integrator_is_refused_naming_the_field() {
+        let o = LqiOptions {
+            q_int: [100.0, 100.0, 0.0, 4.0],
+            ..LqiOptions::default()
+        };
+        let e = o.validate("controller.", 0.002).unwrap_err();
+        assert_eq!(e.field, "controller.q_int[2]");
+        assert!(e.allowed.contains("> 0"), "{e}");
     }
 
     /// The probed model is the design: with no lag and no delay,
