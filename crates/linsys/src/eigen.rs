@@ -29,15 +29,42 @@ pub fn eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
             .map(|z| Complex::new(z.re, z.im))
             .collect()
     } else {
-        Schur::try_new(m, f64::EPSILON, 100_000)?
-            .complex_eigenvalues()
-            .iter()
-            .copied()
-            .collect()
+        small_eigenvalues(m)?
     };
     ev.iter()
         .all(|z| z.re.is_finite() && z.im.is_finite())
         .then_some(ev)
+}
+
+/// Eigenvalues by nalgebra's Francis QR with the iteration budget of
+/// LAPACK's `dhseqr` (30·max(10, n) sweeps in all). Where the iteration
+/// stalls — it does on some badly scaled 20–60-state loops with motor-lag
+/// and delay states — it is run again after Parlett–Reinsch balancing (an
+/// exact diagonal similarity by powers of 2, what LAPACK's `dgeev` does by
+/// default), then with the deflation tolerance relaxed from ε to 64 ε
+/// (balanced, then not). `None` when all stall. Balancing is skipped for a
+/// matrix with entries beyond 1e150 (or not finite): its power-of-2 scaling
+/// would overflow and never settle. The small budget matters: a stalling
+/// matrix costs 30·n sweeps, not 100,000, before the balanced retry.
+fn small_eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+    let budget = 30 * m.nrows().max(10);
+    let schur = |a: &DMatrix<f64>, eps: f64| {
+        Schur::try_new(a.clone(), eps, budget)
+            .map(|s| s.complex_eigenvalues().iter().copied().collect())
+    };
+    if let Some(ev) = schur(&m, f64::EPSILON) {
+        return Some(ev);
+    }
+    if m.iter().all(|v| v.abs() < 1e150) {
+        let mut balanced = m.clone();
+        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
+        if let Some(ev) =
+            schur(&balanced, f64::EPSILON).or_else(|| schur(&balanced, 64.0 * f64::EPSILON))
+        {
+            return Some(ev);
+        }
+    }
+    schur(&m, 64.0 * f64::EPSILON)
 }
 
 #[cfg(test)]

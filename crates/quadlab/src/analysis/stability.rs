@@ -24,6 +24,18 @@
 //! but it does not lose the slow poles (`ρ ≈ 1 − T·|Re λ|`) to the rounding
 //! of `1 + small` at short periods.
 //!
+//! Eigenvalues come from the real Schur form
+//! ([`crate::linalg::eigenvalues`]: LAPACK's
+//! iteration budget, balancing and a relaxed tolerance where nalgebra's
+//! Francis iteration stalls). Where even that stalls on the badly scaled
+//! 20–60-state loops of a controller with motor-lag and delay states, ρ
+//! comes from Gelfand's formula `ρ = lim ‖M^k‖^{1/k}` at
+//! `k = 2^SQUARINGS` by repeated squaring with rescaling
+//! ([`gelfand_spectral_radius`]), which needs no convergence. It
+//! overstates ρ by at most a factor `(‖V‖‖V⁻¹‖)^{1/k}` (V the eigenvector
+//! matrix), less than 1e-7 relative for any condition number below 1e30,
+//! and resolves a slow pole `ρ = 1 − T·|Re λ|` down to `|Re λ| ≈ 1/(k T)`.
+//!
 //! [`max_stable_period`] scans T on a log grid ([`PERIOD_SCAN_MIN`] to
 //! [`PERIOD_SCAN_MAX`], [`PERIOD_SCAN_PER_DECADE`] points a decade) for the
 //! first period at which ρ ≥ 1, then bisects (in log T) between the last
@@ -57,8 +69,12 @@
 //! limits, anti-windup and the tilt limit are inactive (not modelled), the
 //! heading-frame rotation reduces to the identity, and a controller must
 //! be time-invariant from update to update (a cascade with
-//! `outer_every > 1` has no such model). [`spec_sampled_data_check`] runs
-//! the check for any registered controller.
+//! `outer_every > 1` has no such model). The plant `(A, B)` may be any
+//! state-space plant the controller measures in full: the loop of a
+//! scenario, with its motor lag and sensor delay, is formed by
+//! [`crate::analysis::loops::ControlLoop`], whose
+//! [`crate::analysis::loops::spec_sampled_data_check`] runs the check for
+//! any registered controller.
 //!
 //! # Loop-at-plant-input margins
 //!
@@ -75,14 +91,13 @@ use nalgebra::{Complex, DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::controllers::{ControllerSpec, DesignContext, LinearController};
+use crate::controllers::LinearController;
 use crate::linalg::margins::{
     FrequencyResponse, LoopSystem, MarginError, MarginOptions, loop_margins,
 };
 use crate::linalg::{
     LinalgError, StabilityCertificate, eigenvalues as linalg_eigenvalues, expm_phi1, zoh_discretize,
 };
-use crate::model::hover_linearization;
 
 /// Shortest period of the [`max_stable_period`] scan (s).
 pub const PERIOD_SCAN_MIN: f64 = 1e-6;
@@ -309,12 +324,49 @@ pub fn spectral_radius(m: &DMatrix<f64>) -> Result<f64, StabilityError> {
 }
 
 /// `max |1 + T μ|` over the eigenvalues μ of `d`: the spectral radius of
-/// `I + T d` without the rounding of `1 + small`.
+/// `I + T d` without the rounding of `1 + small`; where the Schur
+/// iteration does not converge, Gelfand's formula on `I + T d` (module
+/// docs).
 fn delta_spectral_radius(d: &DMatrix<f64>, t: f64) -> Result<f64, StabilityError> {
-    Ok(eigenvalues_of(d, "discrete closed loop")?
-        .iter()
-        .map(|mu| (Complex::new(1.0, 0.0) + mu * t).norm())
-        .fold(0.0, f64::max))
+    match eigenvalues_of(d, "discrete closed loop") {
+        Ok(ev) => Ok(ev
+            .iter()
+            .map(|mu| (Complex::new(1.0, 0.0) + mu * t).norm())
+            .fold(0.0, f64::max)),
+        Err(StabilityError::Eigenvalues { .. }) => {
+            let n = d.nrows();
+            Ok(gelfand_spectral_radius(&(DMatrix::identity(n, n) + d * t)))
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// Squarings of [`gelfand_spectral_radius`]: `k = 2^40 ≈ 1.1e12`.
+pub const SQUARINGS: u32 = 40;
+
+/// `‖M^k‖^{1/k}` (Frobenius norm) at `k = 2^SQUARINGS` by repeated
+/// squaring with rescaling (module docs); infinite for a non-finite M.
+pub fn gelfand_spectral_radius(m: &DMatrix<f64>) -> f64 {
+    let mut p = m.clone();
+    // ln ‖M^(2^j)‖ = log_scale + ln ‖p‖ with ‖p‖ = 1 after each step.
+    let mut log_scale = 0.0;
+    for _ in 0..SQUARINGS {
+        let s = p.norm();
+        if !s.is_finite() {
+            return f64::INFINITY;
+        }
+        if s == 0.0 {
+            return 0.0;
+        }
+        p /= s;
+        log_scale = 2.0 * (log_scale + s.ln());
+        p = &p * &p;
+    }
+    let s = p.norm();
+    if s == 0.0 {
+        return 0.0;
+    }
+    ((log_scale + s.ln()) / 2f64.powi(SQUARINGS as i32)).exp()
 }
 
 // ------------------------------------------------- continuous state feedback
@@ -577,10 +629,15 @@ pub fn controller_spectral_radius(
 
 /// The sampled-data check of a controller on `(A, B)`: ρ at `period` and
 /// the first loss of stability over the period scan, with `model_at(T)` the
-/// controller's linear model when run at T (its design fixed).
+/// controller's linear model when run at T (its design fixed). A
+/// controller that refuses to run at a scanned period
+/// ([`StabilityError::Unsupported`], e.g. a forward-Euler PID filter with
+/// `N·T ≥ 2`, whose pole `1 − N T` is then outside the unit circle) counts
+/// as unstable there.
 ///
 /// # Errors
-/// Whatever `model_at` returns, or as [`controller_closed_loop`].
+/// Whatever `model_at` returns at `period` (and any other error at another
+/// period), or as [`controller_closed_loop`].
 pub fn controller_sampled_data_check<F>(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -595,65 +652,14 @@ where
         period,
         spectral_radius,
         stable: spectral_radius < 1.0,
-        limit: first_loss_of_stability(|t| {
-            Ok(controller_spectral_radius(a, b, &model_at(t)?)? < 1.0)
+        // A controller that cannot run at a scanned period (e.g. a
+        // forward-Euler filter with N·T ≥ 2) is unstable there.
+        limit: first_loss_of_stability(|t| match model_at(t) {
+            Ok(m) => Ok(controller_spectral_radius(a, b, &m)? < 1.0),
+            Err(StabilityError::Unsupported { .. }) => Ok(false),
+            Err(e) => Err(e),
         })?,
     })
-}
-
-/// The linear model of `spec` designed for `ctx` and run at `period`.
-fn spec_model(
-    spec: &ControllerSpec,
-    ctx: &DesignContext,
-    period: f64,
-) -> Result<Option<LinearController>, StabilityError> {
-    spec.linear_model(ctx, period)
-        .map_err(|e| StabilityError::Unsupported {
-            field: "controller".into(),
-            reason: e.to_string(),
-        })
-}
-
-/// The spectral radius of the sampled loop of the controller `spec`
-/// designed for `ctx` and run at `period`, on the hover linearization of
-/// `ctx.params`: `None` for a controller without feedback.
-///
-/// # Errors
-/// The controller has no linear model (e.g. a multirate cascade), or as
-/// [`controller_closed_loop`].
-pub fn spec_spectral_radius(
-    spec: &ControllerSpec,
-    ctx: &DesignContext,
-    period: f64,
-) -> Result<Option<f64>, StabilityError> {
-    let lin = hover_linearization(&ctx.params, 0.0);
-    spec_model(spec, ctx, period)?
-        .map(|m| controller_spectral_radius(&to_dynamic(&lin.a), &to_dynamic(&lin.b), &m))
-        .transpose()
-}
-
-/// The sampled-data check of the controller `spec` designed for `ctx`, on
-/// the hover linearization of `ctx.params`, at `ctx.control_period`:
-/// `None` for a controller without feedback.
-///
-/// # Errors
-/// As [`spec_spectral_radius`].
-pub fn spec_sampled_data_check(
-    spec: &ControllerSpec,
-    ctx: &DesignContext,
-) -> Result<Option<SampledDataCheck>, StabilityError> {
-    if spec_model(spec, ctx, ctx.control_period)?.is_none() {
-        return Ok(None);
-    }
-    let lin = hover_linearization(&ctx.params, 0.0);
-    let (a, b) = (to_dynamic(&lin.a), to_dynamic(&lin.b));
-    let model_at = |t: f64| {
-        spec_model(spec, ctx, t)?.ok_or_else(|| StabilityError::Unsupported {
-            field: "controller".into(),
-            reason: format!("{} has no feedback at period {t} s", spec.name()),
-        })
-    };
-    controller_sampled_data_check(&a, &b, ctx.control_period, model_at).map(Some)
 }
 
 // --------------------------------------------------------------- margins

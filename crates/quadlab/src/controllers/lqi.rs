@@ -174,7 +174,18 @@ impl ControllerKind for LqiOptions {
             non_negative(&format!("{prefix}q_diag[{i}]"), *q)?;
         }
         for (i, q) in self.q_int.iter().enumerate() {
-            non_negative(&format!("{prefix}q_int[{i}]"), *q)?;
+            // An unweighted integrator is a pole at z = 1 the cost never
+            // sees: (A, Q^½) is not detectable and the Riccati equation has
+            // no stabilizing solution.
+            if !(q.is_finite() && *q > 0.0) {
+                return Err(FieldError::new(
+                    format!("{prefix}q_int[{i}]"),
+                    q,
+                    "must be a finite number > 0 (an unweighted integrator is undetectable: \
+                     the Riccati equation has no stabilizing solution; for no integral action \
+                     use kind = \"lqr\")",
+                ));
+            }
         }
         for (i, r) in self.r_diag.iter().enumerate() {
             positive(&format!("{prefix}r_diag[{i}]"), *r)?;
@@ -508,8 +519,7 @@ impl Controller for Lqi {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::lagged::lagged_spectral_radius;
-    use crate::analysis::stability::spec_sampled_data_check;
+    use crate::analysis::loops::{LoopPath, spec_sampled_data_check};
     use crate::controllers::ControllerSpec;
     use crate::controllers::lqr::{LqrOptions, design as lqr_design};
     use crate::scenario::preset;
@@ -560,8 +570,9 @@ mod tests {
     }
 
     /// The probed small-signal model has one state per integrator, lag state
-    /// and delayed command, and the sampled-data check of the scenario path
-    /// sees a stable loop at 500 Hz.
+    /// and delayed command, and the sampled-data check of the loop each
+    /// design expects (its motor lag and sensor delay) sees a stable loop at
+    /// 500 Hz.
     #[test]
     fn internal_state_gives_the_sampled_data_check() {
         let params = QuadParams {
@@ -577,18 +588,27 @@ mod tests {
             let c = ctx(params, 0.002);
             let model = spec.linear_model(&c, 0.002).unwrap().unwrap();
             assert_eq!(model.states(), states);
-            if tau == 0.0 {
-                let check = spec_sampled_data_check(&spec, &c).unwrap().unwrap();
-                assert!(check.stable, "{check:?}");
-            }
-            // The lag-aware designs are judged on the lagged plant they expect
-            // (the check has no delay states: the delay design is not judged).
-            if delay > 0.0 {
-                continue;
-            }
-            let rho = lagged_spectral_radius(&spec, &c, tau).unwrap().unwrap();
-            assert!(rho < 1.0, "tau {tau}, delay {delay}: rho {rho}");
+            let path = LoopPath {
+                sensor_delay_steps: (delay / 0.002_f64).round() as usize,
+                motor_time_constant: tau,
+            };
+            let check = spec_sampled_data_check(&spec, &c, &params, path)
+                .unwrap()
+                .unwrap();
+            assert!(check.stable, "tau {tau}, delay {delay}: {check:?}");
         }
+    }
+
+    /// A zero integrator weight is refused by name before the design fails.
+    #[test]
+    fn an_unweighted_integrator_is_refused_naming_the_field() {
+        let o = LqiOptions {
+            q_int: [100.0, 100.0, 0.0, 4.0],
+            ..LqiOptions::default()
+        };
+        let e = o.validate("controller.", 0.002).unwrap_err();
+        assert_eq!(e.field, "controller.q_int[2]");
+        assert!(e.allowed.contains("> 0"), "{e}");
     }
 
     /// The probed model is the design: with no lag and no delay,
