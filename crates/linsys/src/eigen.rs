@@ -22,14 +22,11 @@ pub const BLOCKED_EIGEN_ORDER: usize = 112;
 pub fn eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
     let n = m.nrows();
     let ev: Vec<Complex<f64>> = if n >= BLOCKED_EIGEN_ORDER {
-        faer::MatRef::from_column_major_slice(m.as_slice(), n, n)
-            .eigenvalues()
-            .ok()?
-            .into_iter()
-            .map(|z| Complex::new(z.re, z.im))
-            .collect()
+        blocked_eigenvalues(&m)?
     } else {
-        small_eigenvalues(m)?
+        // Where nalgebra's iteration stalls even after balancing, faer's
+        // (aggressive early deflation) is the second opinion.
+        small_eigenvalues(&m).or_else(|| blocked_eigenvalues(&m))?
     };
     ev.iter()
         .all(|z| z.re.is_finite() && z.im.is_finite())
@@ -46,13 +43,13 @@ pub fn eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
 /// matrix with entries beyond 1e150 (or not finite): its power-of-2 scaling
 /// would overflow and never settle. The small budget matters: a stalling
 /// matrix costs 30·n sweeps, not 100,000, before the balanced retry.
-fn small_eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+fn small_eigenvalues(m: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
     let budget = 30 * m.nrows().max(10);
     let schur = |a: &DMatrix<f64>, eps: f64| {
         Schur::try_new(a.clone(), eps, budget)
             .map(|s| s.complex_eigenvalues().iter().copied().collect())
     };
-    if let Some(ev) = schur(&m, f64::EPSILON) {
+    if let Some(ev) = schur(m, f64::EPSILON) {
         return Some(ev);
     }
     if m.iter().all(|v| v.abs() < 1e150) {
@@ -64,7 +61,21 @@ fn small_eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
             return Some(ev);
         }
     }
-    schur(&m, 64.0 * f64::EPSILON)
+    schur(m, 64.0 * f64::EPSILON)
+}
+
+/// Eigenvalues by faer's blocked Hessenberg reduction and multishift QR
+/// with aggressive early deflation (LAPACK `dhseqr`'s algorithm).
+fn blocked_eigenvalues(m: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+    let n = m.nrows();
+    Some(
+        faer::MatRef::from_column_major_slice(m.as_slice(), n, n)
+            .eigenvalues()
+            .ok()?
+            .into_iter()
+            .map(|z| Complex::new(z.re, z.im))
+            .collect(),
+    )
 }
 
 #[cfg(test)]

@@ -15,7 +15,11 @@
 //! captions may use two inline markups:
 //!
 //! * `**bold**` — strong emphasis;
-//! * `` `code` `` — inline code (its content is taken literally).
+//! * `` `code` `` — inline code (its content is taken literally);
+//! * `[text](target)` — a link, where `text` has no `[`, `]` or markup and
+//!   `target` is a relative path or an `http(s)://` address without spaces,
+//!   quotes, `<`, `>` or parentheses (anything else stays literal text), so
+//!   a report can point at a file beside it (another report, `docs/`).
 //!
 //! An opening marker without a matching closing one is printed literally.
 //! Markdown keeps the markers; HTML turns them into `<strong>`/`<code>`.
@@ -257,6 +261,26 @@ enum Inline<'a> {
     Text(&'a str),
     Code(&'a str),
     Bold(Vec<Inline<'a>>),
+    Link { text: &'a str, target: &'a str },
+}
+
+/// `[text](target)` at the start of `s`: the text, the target and the
+/// length of the whole markup, when both parts are acceptable (module
+/// docs).
+fn parse_link(s: &str) -> Option<(&str, &str, usize)> {
+    let after = s.strip_prefix('[')?;
+    let close = after.find(']')?;
+    let text = &after[..close];
+    let rest = after[close..].strip_prefix("](")?;
+    let end = rest.find(')')?;
+    let target = &rest[..end];
+    let text_ok = !text.trim().is_empty() && !text.contains(['[', '`', '*']);
+    let target_ok = !target.is_empty()
+        && !target.contains(|c: char| c.is_whitespace() || "\"'<>()[]`|".contains(c))
+        && (!target.contains(':')
+            || target.starts_with("https://")
+            || target.starts_with("http://"));
+    (text_ok && target_ok).then_some((text, target, 1 + close + 2 + end + 1))
 }
 
 /// Splits `s` into text, `` `code` `` and `**bold**` runs. Code spans
@@ -274,6 +298,14 @@ fn parse_inline(s: &str) -> Vec<Inline<'_>> {
             push_text(&mut out, &s[text_start..pos]);
             out.push(Inline::Bold(parse_code_only(&after[..end])));
             let consumed = 2 + end + 2;
+            pos += consumed;
+            rest = &rest[consumed..];
+            text_start = pos;
+            continue;
+        }
+        if let Some((text, target, consumed)) = parse_link(rest) {
+            push_text(&mut out, &s[text_start..pos]);
+            out.push(Inline::Link { text, target });
             pos += consumed;
             rest = &rest[consumed..];
             text_start = pos;
@@ -504,6 +536,9 @@ fn md_inline(s: &str, table: bool) -> String {
                     go(inner, table, out);
                     out.push_str("**");
                 }
+                Inline::Link { text, target } => {
+                    let _ = write!(out, "[{}]({target})", md_text(text, table));
+                }
             }
         }
     }
@@ -542,7 +577,7 @@ fn plain_text(s: &str) -> String {
     fn go(parts: &[Inline], out: &mut String) {
         for p in parts {
             match p {
-                Inline::Text(t) | Inline::Code(t) => out.push_str(t),
+                Inline::Text(t) | Inline::Code(t) | Inline::Link { text: t, .. } => out.push_str(t),
                 Inline::Bold(inner) => go(inner, out),
             }
         }
@@ -638,6 +673,14 @@ fn html_inline(s: &str) -> String {
                     out.push_str("<strong>");
                     go(inner, out);
                     out.push_str("</strong>");
+                }
+                Inline::Link { text, target } => {
+                    let _ = write!(
+                        out,
+                        "<a href=\"{}\">{}</a>",
+                        html_escape(target),
+                        html_escape(text)
+                    );
                 }
             }
         }
@@ -1128,6 +1171,33 @@ mod tests {
         // Unmatched markers are literal text.
         assert_eq!(parse_inline("2 ** 3 `x"), vec![Inline::Text("2 ** 3 `x")]);
         assert_eq!(parse_inline("****"), vec![Inline::Text("****")]);
+        // Links: a relative path or http(s); anything else is text.
+        assert_eq!(
+            parse_inline("see [the report](../compare/report.html)."),
+            vec![
+                Inline::Text("see "),
+                Inline::Link {
+                    text: "the report",
+                    target: "../compare/report.html"
+                },
+                Inline::Text("."),
+            ]
+        );
+        for literal in [
+            "[0, 3.7] (n = 100)",
+            "[a](javascript:alert(1))",
+            "[a](b c)",
+            "[a](\"x)",
+            "[](x)",
+            "[a **b**](x)",
+        ] {
+            assert!(
+                parse_inline(literal)
+                    .iter()
+                    .all(|i| !matches!(i, Inline::Link { .. })),
+                "{literal}"
+            );
+        }
         assert_eq!(
             parse_inline("**a `**` b**"),
             vec![Inline::Bold(vec![
@@ -1136,6 +1206,19 @@ mod tests {
                 Inline::Text(" b")
             ])]
         );
+    }
+
+    #[test]
+    fn links_render_in_both_formats() {
+        assert_eq!(
+            md_inline("[a_b](../x/report.html)", false),
+            "[a\\_b](../x/report.html)"
+        );
+        assert_eq!(
+            html_inline("[a<b](../x/report.html?q=1&r=2)"),
+            "<a href=\"../x/report.html?q=1&amp;r=2\">a&lt;b</a>"
+        );
+        assert_eq!(plain_text("[a](b)"), "a");
     }
 
     #[test]
