@@ -12,6 +12,10 @@
 //! * A panel whose largest excursion from its start happens in the first
 //!   [`ZOOM_WINDOW`] seconds of a flight at least four times as long gets a
 //!   companion zoomed on that window ([`with_zoom`]), drawn beside it.
+//! * A series drawn exactly over an earlier one of another colour hides it;
+//!   [`hidden`] names such pairs so the caption can say so (a dashed curve
+//!   on a solid one of its own colour is the two plants agreeing, which
+//!   the style sentence explains once).
 //! * A figure whose panels repeat an earlier figure's data within
 //!   [`REPEAT_TOLERANCE`] of each panel's range ([`repeats`]) is replaced by
 //!   a sentence pointing to the earlier one.
@@ -106,6 +110,32 @@ pub fn with_zoom(panels: Vec<Panel>) -> (Vec<Panel>, bool) {
     (out, any)
 }
 
+/// `(hidden, on top)` labels of the series of `panel` that a series of
+/// another colour drawn later covers: the same samples, within
+/// [`REPEAT_TOLERANCE`] of the panel's y span (a flat series is never
+/// "hidden", its panel would be left out).
+pub fn hidden(panel: &Panel) -> Vec<(String, String)> {
+    let span = y_extent(panel).map_or(0.0, |(lo, hi)| hi - lo);
+    if span <= FLAT {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    for (i, a) in panel.series.iter().enumerate() {
+        let top = panel.series[i + 1..].iter().rev().find(|b| {
+            b.label != a.label
+                && b.color != a.color
+                && b.x == a.x
+                && a.y.iter().zip(&b.y).all(|(u, v)| {
+                    (!u.is_finite() && !v.is_finite()) || (u - v).abs() <= REPEAT_TOLERANCE * span
+                })
+        });
+        if let Some(b) = top {
+            out.push((a.label.clone(), b.label.clone()));
+        }
+    }
+    out
+}
+
 /// Grid columns for `n` panels: pairs of a panel and its zoom side by
 /// side (two pairs per row above six panels), otherwise three per row.
 pub fn columns(n: usize, zoomed: bool) -> usize {
@@ -150,6 +180,7 @@ pub fn repeats(a: &Figure, b: &Figure) -> Option<f64> {
 mod tests {
     use super::*;
     use crate::report::plot::Series;
+    use quadlab_render::palette;
 
     fn panel(title: &str, y: impl Fn(f64) -> f64) -> Panel {
         let t: Vec<f64> = (0..=1000).map(|i| i as f64 * 0.01).collect();
@@ -193,6 +224,23 @@ mod tests {
         assert_eq!(columns(3, true), 2);
         assert_eq!(columns(8, true), 4);
         assert_eq!(columns(2, false), 2);
+    }
+
+    #[test]
+    fn covered_series_are_named() {
+        let t: Vec<f64> = (0..100).map(f64::from).collect();
+        let y: Vec<f64> = t.iter().map(|t| t.sin()).collect();
+        let p = Panel::new("x", "time [s]", "x [m]")
+            .with_series(Series::new("a", t.clone(), y.clone()).with_color(palette::Color(1, 2, 3)))
+            .with_series(Series::new(
+                "b",
+                t.clone(),
+                y.iter().map(|v| 2.0 * v).collect(),
+            ))
+            .with_series(Series::new("c", t.clone(), y.clone()).with_color(palette::Color(4, 5, 6)))
+            // The same colour on top (the other plant) is not "hidden".
+            .with_series(Series::new("d", t.clone(), y).with_color(palette::Color(4, 5, 6)));
+        assert_eq!(hidden(&p), [("a".to_string(), "d".to_string())]);
     }
 
     #[test]

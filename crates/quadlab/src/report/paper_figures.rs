@@ -239,6 +239,29 @@ fn list(names: &[String]) -> String {
     }
 }
 
+/// A sentence naming the curves drawn exactly under another of a
+/// different label, and in which panels; empty if none.
+fn hidden_note(figure: &Figure) -> String {
+    let mut pairs: Vec<((String, String), Vec<String>)> = Vec::new();
+    for p in figure.panels.iter().filter(|p| p.x_range.is_none()) {
+        for pair in curate::hidden(p) {
+            match pairs.iter_mut().find(|(q, _)| *q == pair) {
+                Some((_, panels)) => panels.push(p.title.clone()),
+                None => pairs.push((pair, vec![p.title.clone()])),
+            }
+        }
+    }
+    let parts: Vec<String> = pairs
+        .iter()
+        .map(|((under, top), panels)| format!("{under} lies under {top} in {}", list(panels)))
+        .collect();
+    if parts.is_empty() {
+        String::new()
+    } else {
+        format!(" Hidden curves: {}.", parts.join("; "))
+    }
+}
+
 /// The figures of the reproduction, with a note for each one left out.
 pub fn paper_figures(runs: &[PaperRun]) -> PaperFigures {
     let mut out = PaperFigures::default();
@@ -342,6 +365,7 @@ pub fn paper_figures(runs: &[PaperRun]) -> PaperFigures {
                         list(&flat)
                     ));
                 }
+                caption.push_str(&hidden_note(&figure));
                 caption.push_str(&split_note);
                 out.figures.push(PaperFigure {
                     case,
