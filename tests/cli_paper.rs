@@ -4,40 +4,7 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-
-use common::{ok, quadlab, read, temp_dir};
-
-/// Every file under `dir`, relative to it, sorted.
-fn files(dir: &Path) -> Vec<PathBuf> {
-    fn walk(base: &Path, d: &Path, out: &mut Vec<PathBuf>) {
-        for e in std::fs::read_dir(d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(base, &p, out);
-            } else {
-                out.push(p.strip_prefix(base).unwrap().to_path_buf());
-            }
-        }
-    }
-    let mut out = Vec::new();
-    walk(dir, dir, &mut out);
-    out.sort();
-    out
-}
-
-/// Asserts the two folders hold the same files with the same bytes.
-pub fn assert_same_folders(a: &Path, b: &Path) {
-    let (fa, fb) = (files(a), files(b));
-    assert_eq!(fa, fb, "the same files");
-    for f in fa {
-        assert!(
-            read(a.join(&f)) == read(b.join(&f)),
-            "{} differs",
-            f.display()
-        );
-    }
-}
+use common::{assert_same_folders, ok, quadlab, read, temp_dir};
 
 #[test]
 fn paper_twice_gives_identical_bytes() {

@@ -3,42 +3,14 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-
-use common::{ok, quadlab, read, temp_dir};
-
-/// Every file under `dir`, relative to it, sorted.
-fn files(dir: &Path) -> Vec<PathBuf> {
-    fn walk(base: &Path, d: &Path, out: &mut Vec<PathBuf>) {
-        for e in std::fs::read_dir(d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                walk(base, &p, out);
-            } else {
-                out.push(p.strip_prefix(base).unwrap().to_path_buf());
-            }
-        }
-    }
-    let mut out = Vec::new();
-    walk(dir, dir, &mut out);
-    out.sort();
-    out
-}
+use common::{assert_same_folders, ok, quadlab, temp_dir};
 
 #[test]
 fn robustness_twice_gives_identical_bytes() {
     let (a, b) = (temp_dir("robustness-a"), temp_dir("robustness-b"));
     ok(&quadlab(&["robustness", "--out", a.to_str().unwrap()]));
     ok(&quadlab(&["robustness", "--out", b.to_str().unwrap()]));
-    let (fa, fb) = (files(&a), files(&b));
-    assert_eq!(fa, fb, "the same files");
-    for f in fa {
-        assert!(
-            read(a.join(&f)) == read(b.join(&f)),
-            "{} differs",
-            f.display()
-        );
-    }
+    assert_same_folders(&a, &b);
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&b);
 }

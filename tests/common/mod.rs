@@ -69,3 +69,34 @@ pub fn read(p: impl AsRef<Path>) -> Vec<u8> {
     let p = p.as_ref();
     std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
+
+/// Every file under `dir`, relative to it, sorted.
+fn files(dir: &Path) -> Vec<PathBuf> {
+    fn walk(base: &Path, d: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(base, &p, out);
+            } else {
+                out.push(p.strip_prefix(base).unwrap().to_path_buf());
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+/// Asserts the two folders hold the same files with the same bytes.
+pub fn assert_same_folders(a: &Path, b: &Path) {
+    let (fa, fb) = (files(a), files(b));
+    assert_eq!(fa, fb, "the same files");
+    for f in fa {
+        assert!(
+            read(a.join(&f)) == read(b.join(&f)),
+            "{} differs",
+            f.display()
+        );
+    }
+}
