@@ -116,6 +116,12 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64, buf: &mut ryu::Buffer) {
     }
     // ryu writes `[-]d+[.d+][e[-]d+]`.
     let s = buf.format_finite(v).as_bytes();
+    if !s.contains(&b'e') {
+        // Plain notation (ryu's for exponents -5 to 15) is Display's, but
+        // for the `.0` ryu gives an integer: most of a trajectory's values.
+        out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
+        return;
+    }
     let (neg, s) = match s.split_first() {
         Some((b'-', rest)) => (true, rest),
         _ => (false, s),
@@ -265,6 +271,12 @@ mod tests {
             assert_eq!(formatted(big), big.to_string(), "{big:e}");
             let tiny = d * 1e-9;
             assert_eq!(formatted(tiny), tiny.to_string(), "{tiny:e}");
+            // Across the change between ryu's plain and exponent notation
+            // (1e-5 and 1e16) and integers of every length.
+            let scaled = d * 10f64.powi((state % 26) as i32 - 9);
+            assert_eq!(formatted(scaled), scaled.to_string(), "{scaled:e}");
+            let whole = scaled.trunc();
+            assert_eq!(formatted(whole), whole.to_string(), "{whole:e}");
         }
     }
 
