@@ -606,6 +606,7 @@ mod tests {
         let rotors = ActuatorConfig {
             limits: true,
             motor_time_constant: 0.03,
+            ..ActuatorConfig::default()
         };
         let ctx = DesignContext {
             params: s.params,
