@@ -274,11 +274,11 @@ impl Controller for Lqr {
             ReferenceLaw::Tracking => {
                 let mut e = x - r;
                 e[idx::PSI] = wrap_angle(e[idx::PSI]);
-                self.u_hover - gain_times(&self.k, &e)
+                self.u_hover - self.k * e
             }
             ReferenceLaw::PaperInjection => {
                 let inj = Input::new(r[idx::Z], 0.0, 0.0, r[idx::PSI]);
-                self.u_hover + inj - gain_times(&self.k, x)
+                self.u_hover + inj - self.k * x
             }
         }
     }
@@ -286,54 +286,9 @@ impl Controller for Lqr {
     fn reset(&mut self) {}
 }
 
-/// `K e`, the sum over the columns `K[:, j] e[j]` in the order j = 0…11,
-/// which is the order nalgebra's product `K * e` takes: the same bits
-/// (tested), written out over the column-major storage so that the four
-/// rows of a column are one vector operation (the flight's hottest
-/// controller arithmetic: 48 products every control update).
-#[inline(always)]
-fn gain_times(k: &Gain, e: &StateVec) -> Input {
-    let columns = k.as_slice();
-    let mut u = [0.0f64; 4];
-    for (j, ej) in e.iter().enumerate() {
-        let column = &columns[4 * j..4 * j + 4];
-        for (ui, kij) in u.iter_mut().zip(column) {
-            *ui += kij * ej;
-        }
-    }
-    Input::from(u)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn gain_times_has_the_bits_of_the_matrix_product() {
-        // Random gains and errors over many magnitudes, signed zeros and
-        // exact zeros (the paper's decoupled K has many): the written-out
-        // product must equal nalgebra's `K * e` bit for bit.
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            let mantissa = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-            match seed % 7 {
-                0 => 0.0,
-                1 => -0.0,
-                k => mantissa * 10f64.powi(k as i32 * 3 - 9),
-            }
-        };
-        for _ in 0..20_000 {
-            let k = Gain::from_fn(|_, _| next());
-            let e = StateVec::from_fn(|_, _| next());
-            let (a, b) = (gain_times(&k, &e), k * e);
-            for i in 0..4 {
-                assert_eq!(a[i].to_bits(), b[i].to_bits(), "row {i}: {k} {e}");
-            }
-        }
-    }
 
     #[test]
     fn q_orders_place_weights_differently() {

@@ -330,33 +330,7 @@ where
     /// # Errors
     /// A timing the engine cannot run ([`SimConfig::steps`]). A flight that
     /// diverges is a result ([`RunStatus::Diverged`]), not an error.
-    ///
-    /// On an x86-64 CPU with AVX2 the engine runs compiled for AVX2 (the
-    /// same code, VEX-encoded: three-operand arithmetic, fewer register
-    /// copies), else for the baseline the binary targets. The arithmetic
-    /// is the same operations in the same order either way (Rust never
-    /// fuses a multiply and an add, or reorders a sum, on its own), so the
-    /// flight has the same bits on both; a test flies one under each.
-    pub fn run(self) -> Result<SimResult, SimError> {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, the one feature `run_avx2` is
-            // compiled for.
-            return unsafe { self.run_avx2() };
-        }
-        self.run_inlined()
-    }
-
-    /// [`Self::run`] compiled for AVX2 (the engine is inlined into it).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn run_avx2(self) -> Result<SimResult, SimError> {
-        self.run_inlined()
-    }
-
-    /// [`Self::run`] compiled for the instruction set of its caller.
-    #[inline(always)]
-    fn run_inlined(mut self) -> Result<SimResult, SimError> {
+    pub fn run(mut self) -> Result<SimResult, SimError> {
         simulate_with(
             self.plant,
             &mut self.actuator,
@@ -374,7 +348,6 @@ where
 /// per plant step, held over the RK4 stages), the controller seeing
 /// `sensor`'s measurement of the true state at each update.
 #[allow(clippy::too_many_arguments)]
-#[inline(always)]
 fn simulate_with<const N: usize, P, C, R, D, S>(
     plant: &P,
     actuator: &mut Actuator,
@@ -586,93 +559,5 @@ pub(super) fn divergence<const N: usize, P: Plant<N> + ?Sized>(
             quantity: STATE_NAMES[i].to_string(),
         }),
         None => plant.check(x).or_else(|| bounds.first_violation(x)),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::controllers::DesignContext;
-    use crate::model::ActuatorConfig;
-    use crate::plants::{LinearPlant, QuaternionPlant};
-    use crate::scenario::preset;
-
-    /// Flies `plant` under each of the paper case-2 controllers twice, through
-    /// [`Simulation::run`] (AVX2 where the CPU has it) and through the
-    /// engine compiled for the baseline, with lagged, limited rotors: the two
-    /// must agree bit for bit in every logged value and every count.
-    fn same_bits_on_every_instruction_set<const N: usize, P: Plant<N>>(plant: &P) {
-        let s = preset("paper-case2").unwrap();
-        let rotors = ActuatorConfig {
-            limits: true,
-            motor_time_constant: 0.03,
-            ..ActuatorConfig::default()
-        };
-        let ctx = DesignContext {
-            params: s.params,
-            control_period: 1e-3,
-        };
-        let config = SimConfig {
-            dt: 1e-4,
-            control_period: 1e-3,
-            duration: 2.0,
-            log_every: 7,
-            ..s.sim
-        };
-        for kind in ["pid", "lqr", "dlqr"] {
-            let (_, spec) = crate::controllers::ControllerSpec::named()
-                .into_iter()
-                .find(|(name, _)| *name == kind)
-                .unwrap();
-            let fly = |dispatched: bool| {
-                let mut c = spec.build(&ctx).unwrap();
-                let sim = Simulation::new(
-                    plant,
-                    c.as_mut(),
-                    &s.reference,
-                    Actuator::new(&s.params, &rotors),
-                )
-                .from(s.x0)
-                .config(config);
-                if dispatched {
-                    sim.run()
-                } else {
-                    sim.run_inlined()
-                }
-                .unwrap()
-            };
-            let (a, b) = (fly(true), fly(false));
-            let bits = |r: &SimResult| {
-                let t = &r.trajectory;
-                let mut v: Vec<u64> = t.t.iter().map(|x| x.to_bits()).collect();
-                for x in t.x.iter().chain(&t.reference) {
-                    v.extend(x.iter().map(|x| x.to_bits()));
-                }
-                for (u, w) in t.u.iter().zip(&t.omega) {
-                    v.extend(u.iter().chain(w).map(|x| x.to_bits()));
-                }
-                v.extend(r.final_state.iter().map(|x| x.to_bits()));
-                v.push(r.final_time.to_bits());
-                v.push(r.peak_rotor_speed.to_bits());
-                v
-            };
-            assert!(a.trajectory.t.len() > 100, "{kind}: {:?}", a.status);
-            assert_eq!(bits(&a), bits(&b), "{kind}");
-            assert_eq!(format!("{:?}", a.status), format!("{:?}", b.status));
-            assert_eq!(
-                (a.control_updates, a.saturated_updates),
-                (b.control_updates, b.saturated_updates)
-            );
-        }
-    }
-
-    #[test]
-    fn quaternion_plant_flies_the_same_bits_on_every_instruction_set() {
-        same_bits_on_every_instruction_set(&QuaternionPlant::new(Default::default()));
-    }
-
-    #[test]
-    fn linear_plant_flies_the_same_bits_on_every_instruction_set() {
-        same_bits_on_every_instruction_set(&LinearPlant::new(Default::default(), 0.0));
     }
 }
