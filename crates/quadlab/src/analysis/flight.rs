@@ -130,7 +130,7 @@ pub struct ReferenceFit {
 }
 
 impl ReferenceFit {
-    fn new(t: &[f64], y: &[f64], reference: f64, band: f64) -> Result<Self, String> {
+    pub(crate) fn new(t: &[f64], y: &[f64], reference: f64, band: f64) -> Result<Self, String> {
         let settling_time = band_settling_time(t, y, reference, band).map_err(|e| e.to_string())?;
         Ok(Self {
             band,
@@ -343,6 +343,35 @@ fn integrals(t: &[f64], target: &[f64], y: &[f64]) -> Result<ErrorIntegrals, Str
     })
 }
 
+/// What a flight asks of a channel (the classes of the module
+/// documentation), from its final target, its initial value and whether it
+/// has a reference profile: the one classification of [`flight_metrics`]
+/// and [`super::headline`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Role {
+    /// A reference channel whose final reference differs from `x0`.
+    Step,
+    /// A reference channel held at `x0`.
+    Hold,
+    /// A non-reference channel that starts away from its target.
+    Regulation,
+    /// A non-reference channel that starts at its target.
+    Quiet,
+}
+
+impl Role {
+    /// The role of a channel starting at `x0` with final target `target`,
+    /// `reference` when it has a reference profile.
+    pub(crate) fn of(target: f64, x0: f64, reference: bool) -> Self {
+        match reference {
+            true if (target - x0).abs() > 1e-12 => Self::Step,
+            true => Self::Hold,
+            false if (x0 - target).abs() > 1e-9 => Self::Regulation,
+            false => Self::Quiet,
+        }
+    }
+}
+
 fn channel(
     t: &[f64],
     y: &[f64],
@@ -351,8 +380,9 @@ fn channel(
     reference_band: Option<&dyn Fn(f64) -> f64>,
 ) -> Result<ChannelMetrics, String> {
     let target = *r.last().ok_or("no samples")?;
+    let role = Role::of(target, x0, reference_band.is_some());
     if let Some(band) = reference_band {
-        if (target - x0).abs() > 1e-12 {
+        if role == Role::Step {
             let opts = StepInfoOptions {
                 y_init: Some(x0),
                 reference: Some(target),
@@ -380,7 +410,7 @@ fn channel(
             integrals: integrals(t, r, y)?,
         });
     }
-    if (x0 - target).abs() > 1e-9 {
+    if role == Role::Regulation {
         let info = regulation_info(t, y, target, SETTLING_THRESHOLD).map_err(|e| e.to_string())?;
         let band = SETTLING_THRESHOLD * (x0 - target).abs();
         let peaks = overshoot_peaks(t, y, target, band).map_err(|e| e.to_string())?;
@@ -400,7 +430,7 @@ fn channel(
 }
 
 /// Index and size of the largest |y − target|.
-fn peak_deviation(y: &[f64], target: f64) -> (usize, f64) {
+pub(crate) fn peak_deviation(y: &[f64], target: f64) -> (usize, f64) {
     y.iter()
         .map(|v| (v - target).abs())
         .enumerate()

@@ -1,5 +1,5 @@
 //! Analysis of flights: the metrics of one flight channel by channel
-//! ([`flight`]), the stability of the linear closed loops ([`stability`]) and
+//! ([`flight`]) and the few of them a sweep's row records ([`headline`]), the stability of the linear closed loops ([`stability`]) and
 //! the margins report of a loop ([`margins_json`]).
 //! the margins of every controller's loops ([`loops`]) and their summary
 //! in a few numbers ([`loop_robustness`]).
@@ -7,6 +7,7 @@
 //! the `quadlab-signal` crate and are re-exported here.
 
 pub mod flight;
+pub mod headline;
 pub mod lagged;
 pub mod loop_robustness;
 pub mod loops;
@@ -14,6 +15,7 @@ pub mod margins_json;
 pub mod stability;
 
 pub use flight::{ChannelMetrics, FlightMetrics, ReferenceFit, SuccessBands, flight_metrics};
+pub use headline::{ChannelHeadline, Headline, headline};
 pub use quadlab_signal::{
     CrossingTime, MetricsError, PeakCount, RegulationInfo, SignalCsvError, StepInfo,
     StepInfoOptions, band_settling_time, iae, integral, ise, itae, overshoot_peaks,

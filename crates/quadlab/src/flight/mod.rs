@@ -11,7 +11,7 @@ pub mod trajectory_csv;
 pub mod twin;
 
 pub use run::{
-    RunError, control_loop, derive_seed, metrics, run, run_controller, run_with_design,
+    RunError, control_loop, derive_seed, headline, metrics, run, run_controller, run_with_design,
     sampled_data_check,
 };
 pub use summary::RunSummary;

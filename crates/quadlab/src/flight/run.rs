@@ -5,7 +5,7 @@ use thiserror::Error;
 
 use crate::analysis::loops::{ControlLoop, LoopPath, spec_sampled_data_check};
 use crate::analysis::stability::{SampledDataCheck, StabilityError};
-use crate::analysis::{FlightMetrics, flight_metrics};
+use crate::analysis::{FlightMetrics, Headline, flight_metrics};
 use crate::controllers::{ControlError, DesignContext};
 use crate::disturbances::Environment;
 use crate::model::{Actuator, Input, QuadParams, StateVec};
@@ -101,6 +101,19 @@ fn loop_path(s: &Scenario) -> LoopPath {
 /// `quadlab run` share).
 pub fn metrics(s: &Scenario, result: &SimResult) -> FlightMetrics {
     flight_metrics(
+        result,
+        &s.x0,
+        &s.reference,
+        &s.success,
+        s.params.hover_thrust(),
+    )
+}
+
+/// The headline figures of `result`, a completed flight of scenario `s`
+/// (what a sweep's row records): those of [`metrics`], to the bit, without
+/// the rest.
+pub fn headline(s: &Scenario, result: &SimResult) -> Headline {
+    crate::analysis::headline(
         result,
         &s.x0,
         &s.reference,

@@ -158,10 +158,10 @@ fn flown(
             let steps = (result.final_time / s.sim.dt).round() as u64;
             match &result.status {
                 RunStatus::Completed => {
-                    let m = crate::flight::metrics(s, &result);
+                    let h = crate::flight::headline(s, &result);
                     row.status = FlightStatus::Completed;
-                    row.metrics = metric_values(&m);
-                    row.success = m.success;
+                    row.metrics = metric_values(&h);
+                    row.success = h.success;
                 }
                 RunStatus::Diverged { time, reason } => {
                     row.status = FlightStatus::Diverged;

@@ -11,7 +11,8 @@
 //! `[success]` band for a held channel — and every regulation channel
 //! settled at its target, else 0; see
 //! [`crate::analysis::FlightMetrics::success`]),
-//! then the metrics of [`METRICS`]. Metric cells are empty when the metric
+//! then the metrics of [`METRICS`] (the figures of
+//! [`crate::analysis::headline`]). Metric cells are empty when the metric
 //! is undefined (e.g. a settling time never reached, overshoot of a channel
 //! that had nothing to do) and for flights that did not complete.
 //!
@@ -20,8 +21,7 @@
 
 use serde::Serialize;
 
-use crate::analysis::{ChannelMetrics, FlightMetrics};
-use crate::model::state::idx;
+use crate::analysis::Headline;
 
 /// Metric columns: name and what it is. `stepinfo` figures are about the
 /// channel's own final value; `_to_ref`, `_steady_state_error` and
@@ -174,84 +174,9 @@ fn opt(v: Option<f64>) -> String {
     v.map(|x| x.to_string()).unwrap_or_default()
 }
 
-struct Channel {
-    settling: Option<f64>,
-    settling_to_ref: Option<f64>,
-    reached: Option<f64>,
-    overshoot: Option<f64>,
-    peaks: Option<f64>,
-    peak: Option<f64>,
-    sse: Option<f64>,
-    iae: Option<f64>,
-}
-
-fn channel(m: Option<&ChannelMetrics>) -> Channel {
-    let none = Channel {
-        settling: None,
-        settling_to_ref: None,
-        reached: None,
-        overshoot: None,
-        peaks: None,
-        peak: None,
-        sse: None,
-        iae: None,
-    };
-    let fit = m.and_then(ChannelMetrics::to_reference);
-    let with_fit = Channel {
-        settling_to_ref: fit.and_then(|f| f.settling_time),
-        reached: fit.map(|f| f64::from(u8::from(f.reached))),
-        sse: fit.map(|f| f.steady_state_error),
-        ..none
-    };
-    match m {
-        Some(ChannelMetrics::Step {
-            info,
-            overshoot_peaks,
-            integrals,
-            ..
-        }) => Channel {
-            settling: info.settling_time,
-            overshoot: Some(info.overshoot),
-            peaks: Some(*overshoot_peaks as f64),
-            peak: Some(info.peak),
-            iae: Some(integrals.iae),
-            ..with_fit
-        },
-        Some(ChannelMetrics::Hold {
-            peak_deviation,
-            integrals,
-            ..
-        }) => Channel {
-            peak: Some(*peak_deviation),
-            iae: Some(integrals.iae),
-            ..with_fit
-        },
-        Some(ChannelMetrics::Regulation {
-            info,
-            overshoot_peaks,
-            integrals,
-            ..
-        }) => Channel {
-            settling: info.settling_time,
-            settling_to_ref: info.settling_time,
-            overshoot: Some(info.overshoot),
-            peaks: Some(*overshoot_peaks as f64),
-            peak: Some(info.peak_deviation.abs()),
-            iae: Some(integrals.iae),
-            ..none
-        },
-        Some(ChannelMetrics::Quiet { peak_deviation, .. }) => Channel {
-            peak: Some(*peak_deviation),
-            ..none
-        },
-        _ => none,
-    }
-}
-
-/// The metric cells of a completed flight.
-pub fn metric_values(m: &FlightMetrics) -> [Option<f64>; N_METRICS] {
-    let z = channel(m.channels.get(idx::Z).map(|c| &c.metrics));
-    let psi = channel(m.channels.get(idx::PSI).map(|c| &c.metrics));
+/// The metric cells of a completed flight, from its headline figures.
+pub fn metric_values(h: &Headline) -> [Option<f64>; N_METRICS] {
+    let (z, psi) = (&h.z, &h.psi);
     [
         z.settling,
         z.settling_to_ref,
@@ -266,14 +191,14 @@ pub fn metric_values(m: &FlightMetrics) -> [Option<f64>; N_METRICS] {
         psi.overshoot,
         psi.peaks,
         psi.peak,
-        m.settling_time_max(),
+        h.settling_time_max,
         z.iae,
-        Some(m.control_effort),
-        Some(m.peak_rotor_speed),
-        Some(m.saturated_fraction),
-        Some(m.peak_tilt_deg),
-        Some(m.demand.peak_rotor_speed),
-        Some(m.demand.beyond_fraction()),
+        Some(h.control_effort),
+        Some(h.peak_rotor_speed),
+        Some(h.saturated_fraction),
+        Some(h.peak_tilt_deg),
+        Some(h.demand.peak_rotor_speed),
+        Some(h.demand.beyond_fraction()),
     ]
 }
 
