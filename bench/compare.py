@@ -16,6 +16,18 @@ wall times, the ratio quadlab / C, and the largest absolute difference of
 the 12 states at the logged samples (quadlab vs each C build). Exit status
 0 when the trajectories agree to 1e-9, 3 otherwise.
 
+`bench/compare.py --vs-c-sweep` (issue 15, target 2; python3, cc, cargo)
+times a whole sweep against the same C program flying its flights one
+after the other on one core: `--samples` flights (default 2,000) of paper
+case 1 on the nonlinear plant, DLQR (the gain of `quadlab lqr --preset
+paper --discrete 0.001 --json`) at every step, dt = control period = 1 ms,
+10 s, logged at 1 kHz, +-10 % mass; `quadlab sweep --threads T` (default
+2, keeping no trajectory) against `flight` given the sweep's drawn masses,
+interleaved for --repeats rounds. It prints the CPU, the load, wall and CPU
+times, the ratio quadlab wall / C wall (target <= 0.4), and the largest
+difference of the final z (C) from quadlab's (0.45 m minus its z steady-state
+error); exit status 0 when they agree to 1e-9, 3 otherwise.
+
 Without --vs-c it compares with SciPy; set up its environment once:
 
     python3 -m venv ~/venvs/quadlab
@@ -490,6 +502,11 @@ def main():
     ap.add_argument("--vs-c", action="store_true",
                     help="time `quadlab run` against bench/c/flight.c (needs only python3, cc, "
                          "cargo; --duration defaults to 10 s)")
+    ap.add_argument("--vs-c-sweep", action="store_true",
+                    help="time `quadlab sweep` (DLQR, +-10 %% mass) against bench/c/flight.c "
+                         "flying the same flights on one core")
+    ap.add_argument("--samples", type=int, default=2000, help="--vs-c-sweep: flights [2000]")
+    ap.add_argument("--threads", type=int, default=2, help="--vs-c-sweep: sweep threads [2]")
     ap.add_argument("--cc", default=os.environ.get("CC", "cc"),
                     help="C compiler for --vs-c [$CC or cc]")
     ap.add_argument("--dense", action="store_true",
@@ -502,6 +519,10 @@ def main():
         args.duration = 10.0
     if args.dt <= 0 or args.duration <= 0 or args.repeats < 1:
         die("--dt and --duration must be > 0 and --repeats >= 1")
+    if args.vs_c_sweep:
+        if args.samples < 1 or args.threads < 1:
+            die("--samples and --threads must be >= 1")
+        return vs_c_sweep(args)
     if args.vs_c:
         return vs_c(args)
     if missing:
@@ -761,6 +782,97 @@ def vs_c(args):
         w(f"  max |x_quadlab - x_{name}| = {d:.1e} (at t = {t:g} s, {state})")
         ok &= d <= 1e-9
     return 0 if ok else 3
+
+
+SWEEP = """\
+# Written by bench/compare.py --vs-c-sweep: issue 15's second row.
+samples = {samples}
+seed = 15
+controllers = ["dlqr"]
+keep_trajectories = 0
+[base]
+scenario = "paper-case1"
+plant = "nonlinear"
+dt = 0.001
+control_period = 0.001
+duration = 10.0
+log_every = 1
+[uncertainty]
+mass = {{ dist = "uniform", percent = 10 }}
+"""
+
+
+def vs_c_sweep(args):
+    """A sweep against the C program flying its flights on one core."""
+    dt, steps, z_ref = 1e-3, 10000, 0.45
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    src = os.path.join(root, "bench", "c", "flight.c")
+    if shutil.which(args.cc) is None:
+        die(f"--cc {args.cc}: not on PATH (install gcc, or pass --cc)")
+    load0 = os.getloadavg()
+    exe = quadlab_binary(root, args.quadlab)
+    gain = json.loads(run([exe, "lqr", "--preset", "paper", "--discrete", repr(dt), "--json"],
+                          root, "quadlab lqr --discrete"))["K"]
+    with tempfile.TemporaryDirectory(prefix="quadlab-vs-c-sweep-") as tmp:
+        flight = os.path.join(tmp, "flight")
+        cc_cmd = [args.cc, "-O3", "-march=native", "-o", flight, src, "-lm"]
+        run(cc_cmd, root, " ".join(cc_cmd))
+        cfg = os.path.join(tmp, "sweep.toml")
+        with open(cfg, "w") as f:
+            f.write(SWEEP.format(samples=args.samples))
+        out = os.path.join(tmp, "out")
+
+        def sweep_cmd():
+            shutil.rmtree(out, ignore_errors=True)
+            return [exe, "sweep", cfg, "--threads", str(args.threads), "--out", out]
+
+        # One sweep first for the drawn masses (and the figures compared).
+        run(sweep_cmd(), root, "quadlab sweep")
+        with open(os.path.join(out, "flights.csv"), newline="") as f:
+            rows = list(csv.DictReader(f))
+        masses = [float(r["mass"]) for r in rows]
+        z_ql = [z_ref - float(r["z_steady_state_error"]) for r in rows]
+        inp, log = os.path.join(tmp, "sweep.in"), os.path.join(tmp, "sweep.out")
+        with open(inp, "w") as f:
+            f.write(f"{dt!r} {steps} 1\n")
+            f.write(" ".join(["0.0"] * 12) + "\n")
+            f.write(" ".join(repr(z_ref if i == Z else 0.0) for i in range(12)) + "\n")
+            for row in gain:
+                f.write(" ".join(repr(float(v)) for v in row) + "\n")
+            f.write(f"{len(masses)}\n" + "\n".join(repr(m) for m in masses) + "\n")
+        times = {"quadlab sweep": ([], []), "C, one core": ([], [])}
+        print(f"flying {args.repeats} interleaved rounds ...", file=sys.stderr)
+        for _ in range(args.repeats):
+            for name, cmd in (("quadlab sweep", sweep_cmd()), ("C, one core", [flight, inp, log])):
+                wall, cpu = wall_and_cpu(cmd, root, name)
+                times[name][0].append(wall)
+                times[name][1].append(cpu)
+        load1 = os.getloadavg()
+        with open(log) as f:
+            z_c = [float(line.split()[1 + Z]) for line in f]
+    d = max(abs(a - b) for a, b in zip(z_ql, z_c))
+    n_steps = len(masses) * steps
+    w = print
+    cc_version = run([args.cc, "--version"], root, "cc --version").splitlines()[0]
+    w(f"bench/compare.py --vs-c-sweep, {datetime.date.today().isoformat()}, {cpu_name()}, "
+      f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} -> {load1[0]:.2f}")
+    w(f"quadlab {exe}; {cc_version}; C: cc -O3 -march=native flight.c -lm")
+    w(f"Sweep: {len(masses)} flights of paper case 1, DLQR at every step, nonlinear plant, "
+      f"10 s at dt = 1 ms, logged at 1 kHz, +-10 % mass ({n_steps:.3g} RK4 steps); "
+      f"quadlab sweep --threads {args.threads}, C one flight after the other on one core")
+    w(f"  {'':<15} {'wall best':>9} {'median':>9} {'cpu best':>9} {'median':>9} "
+      f"{'ns/step (wall)':>15}")
+    for name, (walls, cpus) in times.items():
+        w(f"  {name:<15} {fmt_t(min(walls)):>9} {fmt_t(median(walls)):>9} "
+          f"{fmt_t(min(cpus)):>9} {fmt_t(median(cpus)):>9} {1e9 * min(walls) / n_steps:>15.1f}")
+    ql, c = times["quadlab sweep"], times["C, one core"]
+    w(f"  quadlab wall / C one-core wall: best {min(ql[0]) / min(c[0]):.2f}, median "
+      f"{median(ql[0]) / median(c[0]):.2f} (target <= 0.4); quadlab CPU / C CPU: best "
+      f"{min(ql[1]) / min(c[1]):.2f}, median {median(ql[1]) / median(c[1]):.2f}")
+    w(f"  ({args.repeats} interleaved rounds; the sweep also computes every flight's metrics "
+      f"and writes flights.csv, summary and figures)")
+    w(f"  max |z_final C - z_final quadlab| over the flights = {d:.1e}")
+    return 0 if d <= 1e-9 else 3
 
 
 if __name__ == "__main__":

@@ -26,9 +26,17 @@
  * Usage: flight INPUT OUTPUT
  *   INPUT : whitespace-separated numbers:
  *           dt steps log_every, x0[12], x_ref[12], K[4][12] (row-major),
- *           states in eq. (13) order [x y z phi theta psi vx vy vz p q r].
+ *           states in eq. (13) order [x y z phi theta psi vx vy vz p q r];
+ *           optionally then N and N masses (kg): a sweep (below).
  *   OUTPUT: one line per logged sample, "t x y z phi theta psi vx vy vz p q
  *           r" with %.17g (round-trips every double).
+ *
+ * A sweep (issue 15, target 2; bench/compare.py --vs-c-sweep): N flights
+ * one after the other on one core, flight i on a vehicle of mass m_i (the
+ * other parameters Table I's) under the same gain, designed on the
+ * nominal vehicle (hover thrust MASS * G), each logged to memory at
+ * log_every as above (one buffer, reused: a sweep keeps no trajectory).
+ * OUTPUT is then one line per flight, "m x y z ... r" of its final state.
  * Build:  cc -O3 -march=native -o flight flight.c -lm
  */
 #include <math.h>
@@ -165,31 +173,15 @@ static void die(const char *msg) {
     exit(2);
 }
 
-int main(int argc, char **argv) {
-    if (argc != 3) die("usage: flight INPUT OUTPUT");
-    FILE *in = fopen(argv[1], "r");
-    if (!in) die("cannot open INPUT");
-    double dt, x0[12], xref[12], k[4][12];
-    long steps, log_every;
-    int ok = fscanf(in, "%lf %ld %ld", &dt, &steps, &log_every) == 3;
-    for (int i = 0; ok && i < 12; i++) ok = fscanf(in, "%lf", &x0[i]) == 1;
-    for (int i = 0; ok && i < 12; i++) ok = fscanf(in, "%lf", &xref[i]) == 1;
-    for (int i = 0; ok && i < 48; i++) ok = fscanf(in, "%lf", &k[i / 12][i % 12]) == 1;
-    fclose(in);
-    if (!ok || !(dt > 0.0) || steps < 1 || log_every < 1) die("bad INPUT");
-
-    struct body b = {
-        .inv_mass = 1.0 / MASS,
-        .inv_i = {1.0 / IXX, 1.0 / IYY, 1.0 / IZZ},
-        .coupling = {(IYY - IZZ) / IXX, (IZZ - IXX) / IYY, (IXX - IYY) / IZZ},
-        .gyro = {JR / IXX, JR / IYY},
-    };
-    const double u_hover = MASS * G;
-    long samples = steps / log_every + 2, n = 0;
-    double *log = malloc(sizeof(double) * 13 * (size_t)samples);
-    if (!log) die("out of memory");
-
-    double s[NS], x[12];
+/* Flies one flight of `steps` RK4 steps from x0 (nominal hover thrust
+ * u_hover) on body b, logging every log_every steps (and the last state)
+ * into log (13 doubles per sample); leaves the final 12-state in x and
+ * returns the number of samples logged. */
+static long fly(const struct body *b, double u_hover, const double *x0,
+                const double *xref, double k[4][12], double dt, long steps,
+                long log_every, double *log, double *x) {
+    long n = 0;
+    double s[NS];
     embed(x0, s);
     for (int i = 0; i < 12; i++) x[i] = x0[i];
     for (long step = 0; step < steps; step++) {
@@ -209,7 +201,7 @@ int main(int argc, char **argv) {
             row[0] = t;
             for (int i = 0; i < 12; i++) row[1 + i] = x[i];
         }
-        rk4(&b, s, &w, dt);
+        rk4(b, s, &w, dt);
         view(s, x);
         for (int i = 0; i < 12; i++)
             if (!isfinite(x[i])) die("the flight diverged");
@@ -220,15 +212,65 @@ int main(int argc, char **argv) {
         row[0] = t_end;
         for (int i = 0; i < 12; i++) row[1 + i] = x[i];
     }
+    return n;
+}
 
+static struct body body_of(double mass) {
+    struct body b = {
+        .inv_mass = 1.0 / mass,
+        .inv_i = {1.0 / IXX, 1.0 / IYY, 1.0 / IZZ},
+        .coupling = {(IYY - IZZ) / IXX, (IZZ - IXX) / IYY, (IXX - IYY) / IZZ},
+        .gyro = {JR / IXX, JR / IYY},
+    };
+    return b;
+}
+
+int main(int argc, char **argv) {
+    if (argc != 3) die("usage: flight INPUT OUTPUT");
+    FILE *in = fopen(argv[1], "r");
+    if (!in) die("cannot open INPUT");
+    double dt, x0[12], xref[12], k[4][12];
+    long steps, log_every, flights = 0;
+    int ok = fscanf(in, "%lf %ld %ld", &dt, &steps, &log_every) == 3;
+    for (int i = 0; ok && i < 12; i++) ok = fscanf(in, "%lf", &x0[i]) == 1;
+    for (int i = 0; ok && i < 12; i++) ok = fscanf(in, "%lf", &xref[i]) == 1;
+    for (int i = 0; ok && i < 48; i++) ok = fscanf(in, "%lf", &k[i / 12][i % 12]) == 1;
+    double *masses = NULL;
+    if (ok && fscanf(in, "%ld", &flights) == 1) {
+        masses = flights > 0 ? malloc(sizeof(double) * (size_t)flights) : NULL;
+        ok = masses != NULL;
+        for (long i = 0; ok && i < flights; i++)
+            ok = fscanf(in, "%lf", &masses[i]) == 1 && masses[i] > 0.0;
+    }
+    fclose(in);
+    if (!ok || !(dt > 0.0) || steps < 1 || log_every < 1) die("bad INPUT");
+
+    const double u_hover = MASS * G;
+    long samples = steps / log_every + 2;
+    double *log = malloc(sizeof(double) * 13 * (size_t)samples);
+    if (!log) die("out of memory");
+    double x[12];
     FILE *out = fopen(argv[2], "w");
     if (!out) die("cannot open OUTPUT");
-    for (long i = 0; i < n; i++) {
-        for (int j = 0; j < 13; j++)
-            fprintf(out, j ? " %.17g" : "%.17g", log[13 * i + j]);
-        fputc('\n', out);
+    if (masses) {
+        for (long f = 0; f < flights; f++) {
+            struct body b = body_of(masses[f]);
+            fly(&b, u_hover, x0, xref, k, dt, steps, log_every, log, x);
+            fprintf(out, "%.17g", masses[f]);
+            for (int i = 0; i < 12; i++) fprintf(out, " %.17g", x[i]);
+            fputc('\n', out);
+        }
+    } else {
+        struct body b = body_of(MASS);
+        long n = fly(&b, u_hover, x0, xref, k, dt, steps, log_every, log, x);
+        for (long i = 0; i < n; i++) {
+            for (int j = 0; j < 13; j++)
+                fprintf(out, j ? " %.17g" : "%.17g", log[13 * i + j]);
+            fputc('\n', out);
+        }
     }
     if (fclose(out) != 0) die("cannot write OUTPUT");
     free(log);
+    free(masses);
     return 0;
 }

@@ -2,7 +2,8 @@
 //! engine (scalar, AVX2, AVX-512 where the CPU has them, the detected
 //! one), on 1 and 2 threads and as shards, gives `flights.csv` and the kept
 //! trajectories to the byte. The flights mix what a lane carries (drawn
-//! mass, kf, km, motor time constant; rotor limits and motor lag; Dryden
+//! mass, kf, km, motor time constant; rotor limits and motor lag, or ideal
+//! rotors, which the engine commands lane-wise; Dryden
 //! turbulence and a noisy, delayed sensor seeded per sample), lanes that
 //! diverge at different times next to lanes that complete, the lane-wise
 //! controllers (PID cascade, LQR, DLQR) and one that falls back to a
@@ -33,9 +34,7 @@ state = [0.0, 0.0, 0.0, 0.1, -0.1, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 [reference.z]
 kind = "step"
 value = 0.45
-[actuator]
-limits = true
-motor_time_constant = 0.03
+ACTUATOR
 [disturbance]
 turbulence = { w20 = 7.7, altitude = 10.0 }
 [sensor]
@@ -77,11 +76,28 @@ fn dir(tag: &str) -> PathBuf {
     d
 }
 
-/// The config of `plant` with velocity bound `velocity`, its files in `d`.
-fn config(d: &Path, plant: &str, velocity: f64) -> SweepConfig {
-    let scenario = SCENARIO.replace("VELOCITY", &velocity.to_string());
+/// Rotor limits and motor lag (the scalar actuator of every lane).
+const REAL_ROTORS: &str = "[actuator]\nlimits = true\nmotor_time_constant = 0.03";
+
+/// Ideal rotors: the engine commands them lane-wise
+/// (`model::actuator_lanes`); no motor time constant is drawn.
+const IDEAL_ROTORS: &str = "";
+
+/// The config of `plant` with velocity bound `velocity` and the
+/// `actuator` table, its files in `d`.
+fn config(d: &Path, plant: &str, velocity: f64, actuator: &str) -> SweepConfig {
+    let scenario = SCENARIO
+        .replace("VELOCITY", &velocity.to_string())
+        .replace("ACTUATOR", actuator);
     std::fs::write(d.join("scenario.toml"), scenario).unwrap();
-    let text = SWEEP.replace("PLANT", plant);
+    let mut text = SWEEP.replace("PLANT", plant);
+    if actuator == IDEAL_ROTORS {
+        // A spread of a nominal 0 is refused: the rotors stay ideal.
+        text = text.replace(
+            "motor_time_constant = { dist = \"uniform\", percent = 20 }\n",
+            "",
+        );
+    }
     SweepConfig::from_toml(&text, "sweep.toml", d).unwrap()
 }
 
@@ -113,9 +129,9 @@ fn run(
     files
 }
 
-fn same_on_every_engine(plant: &str, velocity: f64) {
-    let d = dir(plant);
-    let cfg = config(&d, plant, velocity);
+fn same_on_every_engine(plant: &str, velocity: f64, actuator: &str) {
+    let d = dir(&format!("{plant}-{}", actuator.len()));
+    let cfg = config(&d, plant, velocity, actuator);
     let reference = run(&cfg, &d.join("scalar"), Engine::Scalar, 1, Shard::ALL);
     let csv = String::from_utf8(reference[0].1.clone()).unwrap();
     // The sweep is a real test: flights diverge at several different times
@@ -186,15 +202,20 @@ fn same_on_every_engine(plant: &str, velocity: f64) {
 
 #[test]
 fn nonlinear_sweep_is_the_same_on_every_engine() {
-    same_on_every_engine("nonlinear", 9.0);
+    same_on_every_engine("nonlinear", 9.0, REAL_ROTORS);
+}
+
+#[test]
+fn nonlinear_sweep_with_ideal_rotors_is_the_same_on_every_engine() {
+    same_on_every_engine("nonlinear", 9.0, IDEAL_ROTORS);
 }
 
 #[test]
 fn linear_sweep_is_the_same_on_every_engine() {
-    same_on_every_engine("linear", 9.0);
+    same_on_every_engine("linear", 9.0, REAL_ROTORS);
 }
 
 #[test]
 fn euler_plant_falls_back_to_the_scalar_engine() {
-    same_on_every_engine("nonlinear-euler", 9.0);
+    same_on_every_engine("nonlinear-euler", 9.0, REAL_ROTORS);
 }

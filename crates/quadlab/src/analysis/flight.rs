@@ -302,6 +302,44 @@ pub fn tilt(x: &StateVec) -> f64 {
         .acos()
 }
 
+/// The largest [`tilt`] over the states `xs` (0 for none): exactly
+/// `xs.iter().map(tilt).fold(0.0, f64::max)`, without a cosine for every
+/// sample.
+///
+/// Where `|φ|, |θ| ≤ 1` both cosines lie in `[1 − x²/2, 1 − x²/2 + x⁴/24]`
+/// (Taylor bounds, valid for every x) and are positive, so
+/// `c = cos φ cos θ` is bracketed by the products of the bounds, widened by
+/// `δ = 1e-12` (far beyond the few ulps of rounding in the bounds, the
+/// cosines and their product). A sample whose lower bound exceeds the
+/// smallest upper bound `U` has a `c` larger by more than `2δ` minus
+/// those ulps than the sample attaining `U`, hence a smaller `acos` (its
+/// slope is at least 1 in magnitude, so the order survives `acos`'s own
+/// rounding): it cannot be the largest and is skipped. So is a sample with
+/// `φ = θ = 0` (tilt exactly `acos(1) = +0`, which never raises a maximum
+/// that starts at `+0`). Every other sample, and every one with a larger
+/// angle, is evaluated by [`tilt`] itself.
+pub fn peak_tilt(xs: &[StateVec]) -> f64 {
+    const DELTA: f64 = 1e-12;
+    let bounds = |x: &StateVec| {
+        let (a, b) = (x[idx::PHI], x[idx::THETA]);
+        if a.abs() > 1.0 || b.abs() > 1.0 {
+            return None;
+        }
+        let lo = |v: f64| 1.0 - 0.5 * v * v;
+        let hi = |v: f64| lo(v) + v * v * v * v / 24.0;
+        Some((lo(a) * lo(b) - DELTA, hi(a) * hi(b) + DELTA))
+    };
+    let upper = xs
+        .iter()
+        .filter_map(|x| bounds(x).map(|(_, u)| u))
+        .fold(f64::INFINITY, f64::min);
+    xs.iter()
+        .filter(|x| !(x[idx::PHI] == 0.0 && x[idx::THETA] == 0.0))
+        .filter(|x| bounds(x).is_none_or(|(l, _)| l <= upper))
+        .map(tilt)
+        .fold(0.0, f64::max)
+}
+
 impl FlightMetrics {
     /// The metrics of state `name`.
     pub fn channel(&self, name: &str) -> Option<&ChannelMetrics> {
@@ -501,7 +539,7 @@ pub fn flight_metrics(
         } else {
             result.saturated_updates as f64 / result.control_updates as f64
         },
-        peak_tilt_deg: traj.x.iter().map(tilt).fold(0.0, f64::max).to_degrees(),
+        peak_tilt_deg: peak_tilt(&traj.x).to_degrees(),
         demand: result.demand,
     }
 }
@@ -601,6 +639,46 @@ mod tests {
             Some("diverged at 0.2640 s (z is not finite)")
         );
         assert_eq!(m.settling_time_max(), None);
+    }
+
+    /// Against every sample's tilt, to the bit: small oscillating angles
+    /// (the bounds skip most samples), ties, zeros, angles beyond 1 rad,
+    /// one sample, none.
+    #[test]
+    fn peak_tilt_is_the_largest_tilt_to_the_bit() {
+        let naive = |xs: &[StateVec]| xs.iter().map(tilt).fold(0.0, f64::max);
+        let at = |phi: f64, theta: f64| {
+            let mut x = StateVec::zeros();
+            x[idx::PHI] = phi;
+            x[idx::THETA] = theta;
+            x
+        };
+        let wobble: Vec<StateVec> = (0..5000)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                at(
+                    0.3 * (-t).exp() * (7.0 * t).sin(),
+                    -0.2 * (-0.5 * t).exp() * (3.0 * t).cos(),
+                )
+            })
+            .collect();
+        let tiny: Vec<StateVec> = (0..3000)
+            .map(|k| at(1e-9 * (k as f64).sin(), 1e-12 * (k as f64 * 0.7).cos()))
+            .collect();
+        let ties = vec![at(0.1, -0.2), at(-0.1, 0.2), at(0.2, 0.1), at(0.0, 0.0)];
+        let large = vec![at(0.1, 0.0), at(2.5, 0.3), at(-0.4, 1.2), at(-3.1, -3.0)];
+        let zeros = vec![at(0.0, 0.0), at(-0.0, 0.0), at(0.0, -0.0)];
+        for xs in [
+            &wobble,
+            &tiny,
+            &ties,
+            &large,
+            &zeros,
+            &wobble[..1].to_vec(),
+            &Vec::new(),
+        ] {
+            assert_eq!(peak_tilt(xs).to_bits(), naive(xs).to_bits());
+        }
     }
 
     #[test]

@@ -16,7 +16,9 @@
 //! [`ChannelHeadline`]). The test below holds the two equal to the bit on
 //! every kind of channel.
 
-use super::flight::{ReferenceFit, Role, SETTLING_THRESHOLD, SuccessBands, peak_deviation, tilt};
+use super::flight::{
+    ReferenceFit, Role, SETTLING_THRESHOLD, SuccessBands, peak_deviation, peak_tilt,
+};
 use super::integral::{iae, trapz};
 use super::peaks::overshoot_peaks;
 use super::step::{StepInfoOptions, regulation_info, step_info};
@@ -392,7 +394,7 @@ pub fn headline(
         } else {
             result.saturated_updates as f64 / result.control_updates as f64
         },
-        peak_tilt_deg: traj.x.iter().map(tilt).fold(0.0, f64::max).to_degrees(),
+        peak_tilt_deg: peak_tilt(&traj.x).to_degrees(),
         demand: result.demand,
     }
 }

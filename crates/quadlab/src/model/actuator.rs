@@ -152,6 +152,14 @@ impl Actuator {
         Ok(next.clamped)
     }
 
+    /// The mixer and rotor range `[ω_min, ω_max]` of ideal rotors (no
+    /// limits, no lag), whose command is the unlimited allocation applied
+    /// at once: what `model::actuator_lanes` needs to do this actuator's
+    /// work lane-wise. `None` with limits or motor lag.
+    pub fn ideal_mixer(&self) -> Option<(&Mixer, (f64, f64))> {
+        (self.limits.is_none() && self.tau == 0.0).then_some((&self.mixer, self.range))
+    }
+
     /// An empty demand record against this vehicle's rotor range.
     pub fn demand_record(&self) -> Demand {
         Demand {

@@ -16,6 +16,8 @@
 //! finally each rotor is clamped. Thrust and attitude come before yaw, like PX4's allocator; unlike
 //! PX4's airmode, thrust is kept over roll/pitch authority.
 
+use std::ops::{Add, Div, Mul};
+
 use super::params::QuadParams;
 use super::state::Input;
 
@@ -138,6 +140,12 @@ impl Mixer {
         }
     }
 
+    /// `1/Kf, 1/(l Kf), 1/(l Kf), 1/Km`: what the inverse map multiplies
+    /// the wrench by, component by component, before [`squares`].
+    pub(crate) fn inverse_coefficients(&self) -> [f64; 4] {
+        self.inv
+    }
+
     #[inline(always)]
     fn normalized(&self, u: &Input) -> (f64, f64, f64, f64) {
         let k = &self.inv;
@@ -145,9 +153,15 @@ impl Mixer {
     }
 }
 
-/// `s_i = S/4 + ca·a + cb·b + cc·c` for the four rotors.
+/// `s_i = S/4 + ca·a + cb·b + cc·c` for the four rotors, of one flight
+/// (`f64`) or of every lane of a batch (`Lanes`, the same operations lane
+/// by lane: `model::actuator_lanes`).
 #[inline(always)]
-fn squares(s: f64, a: f64, b: f64, c: f64) -> [f64; 4] {
+pub(crate) fn squares<T>(s: T, a: T, b: T, c: T) -> [T; 4]
+where
+    T: Copy + Add<Output = T> + Div<f64, Output = T>,
+    f64: Mul<T, Output = T>,
+{
     COEF.map(|k| s / 4.0 + k[0] * a + k[1] * b + k[2] * c)
 }
 

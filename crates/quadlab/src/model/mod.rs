@@ -4,6 +4,7 @@
 //! angles, state in the paper's eq. (13) order).
 
 pub mod actuator;
+pub mod actuator_lanes;
 pub mod atan2;
 pub mod dynamics;
 pub mod dynamics_lanes;

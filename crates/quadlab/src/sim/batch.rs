@@ -8,9 +8,11 @@
 //! lag), sensor and disturbance realizations, initial state. Each lane
 //! gives exactly the [`SimResult`] the scalar engine gives for that flight,
 //! to the bit: the lane-wise plant and controller use the scalar
-//! operations in the same order (see [`crate::model::lanes`]); what is not
-//! lane-wise — the actuator (mixer, saturation, motor lag: one call per
-//! lane per control update or per RK4 stage with lag), the sensor, the
+//! operations in the same order (see [`crate::model::lanes`]). Ideal rotors
+//! (no limits, no lag on any lane) are commanded lane-wise too
+//! ([`IdealRotorsLanes`]); what is not lane-wise — the actuator of a batch
+//! with rotor limits or motor lag on some lane (mixer, saturation, motor
+//! lag: one call per lane per control update or per RK4 stage with lag), the sensor, the
 //! disturbance, the 12-state view (three `atan2` for the quaternion plant,
 //! when the controller or the log needs it), the log — is the scalar code
 //! called lane by lane.
@@ -27,6 +29,7 @@ use super::plant::Plant;
 use super::reference::ReferenceSignal;
 use super::sensor::Sensor;
 use super::status::{Divergence, RunStatus};
+use crate::model::actuator_lanes::IdealRotorsLanes;
 use crate::model::dynamics_lanes::ExternalLanes;
 use crate::model::lanes::{Lanes, lane_of, set_lane};
 use crate::model::state::{INPUT_NAMES, STATE_NAMES};
@@ -223,6 +226,7 @@ where
     // Lanes with ideal rotors hold their output between updates.
     let held: [bool; L] = std::array::from_fn(|l| lanes[l].actuator.held_output().is_some());
     let all_held = held.iter().all(|h| *h);
+    let mut ideal = IdealRotorsLanes::new(std::array::from_fn(|l| &lanes[l].actuator));
     let (mut u_held, mut om_held) = ([Lanes::splat(0.0); 4], Lanes::splat(0.0));
     let mut measured = [Lanes::splat(0.0); 12];
     let mut ext = ExternalLanes::new(&[External::default(); L]);
@@ -250,7 +254,32 @@ where
                 set_lane(&mut measured, l, m.as_slice());
             }
             let u = controller.update(t, &measured, &r, active);
-            let live = active;
+            if let Some(rotors) = &mut ideal {
+                let live = active;
+                for l in (0..L).filter(|&l| live[l]) {
+                    if let Some(i) = (0..4).find(|&i| !u[i].0[l].is_finite()) {
+                        let quantity = format!("controller output {}", INPUT_NAMES[i]);
+                        rec[l].stop(t, Divergence::NonFinite { quantity });
+                        active[l] = false;
+                    }
+                }
+                let took = rotors.command(&u, active);
+                let live = active;
+                for l in (0..L).filter(|&l| live[l]) {
+                    if took[l] {
+                        rec[l].updates += 1;
+                        continue;
+                    }
+                    // The scalar actuator names the non-finite quantity.
+                    let ul = Input::from(lane_of(&u, l));
+                    if let Err(quantity) = lanes[l].actuator.try_command(t, &ul, k == 0) {
+                        rec[l].stop(t, Divergence::NonFinite { quantity });
+                    }
+                    active[l] = false;
+                }
+                (u_held, om_held) = rotors.held();
+            }
+            let live = if ideal.is_some() { [false; L] } else { active };
             for l in (0..L).filter(|&l| live[l]) {
                 let ul = Input::from(lane_of(&u, l));
                 let a = &mut lanes[l].actuator;
@@ -284,8 +313,7 @@ where
             to_log = cfg.log_every;
             let live = active;
             for l in (0..L).filter(|&l| live[l]) {
-                let (ua, _) = lanes[l].actuator.output_at(t);
-                let omega = lanes[l].actuator.speeds_at(t);
+                let (ua, omega) = output(&ideal, &lanes[l].actuator, l, t);
                 if let Some(quantity) = nonfinite_output(&ua, &omega) {
                     rec[l].stop(t, Divergence::NonFinite { quantity });
                     active[l] = false;
@@ -366,11 +394,14 @@ where
         }
         let mut log = std::mem::take(&mut lanes[l].log);
         if log.t.last().is_none_or(|&tl| tl < r.last_t) {
-            let (ua, _) = lanes[l].actuator.output_at(r.last_t);
-            let omega = lanes[l].actuator.speeds_at(r.last_t);
+            let (ua, omega) = output(&ideal, &lanes[l].actuator, l, r.last_t);
             if nonfinite_output(&ua, &omega).is_none() {
                 log.push(r.last_t, &r.x, &r.r, &ua, omega);
             }
+        }
+        if let Some(rotors) = &ideal {
+            r.peak = rotors.peak_rotor_speed(l);
+            r.demand = rotors.demand(l);
         }
         SimResult {
             status: r.status.clone(),
@@ -383,6 +414,24 @@ where
             demand: r.demand,
         }
     }))
+}
+
+/// Lane `l`'s applied wrench and rotor speeds at `t`: from the lane-wise
+/// `ideal` rotors when the batch has them, else from its actuator.
+#[inline(always)]
+fn output<const L: usize>(
+    ideal: &Option<IdealRotorsLanes<L>>,
+    actuator: &Actuator,
+    l: usize,
+    t: f64,
+) -> (Input, [f64; 4]) {
+    match ideal {
+        Some(rotors) => {
+            let (u, w) = rotors.output(l);
+            (Input::from(u), w)
+        }
+        None => (actuator.output_at(t).0, actuator.speeds_at(t)),
+    }
 }
 
 /// The wrench and gyroscopic speed sum of every lane at stage time `tau`:
