@@ -43,7 +43,7 @@ use super::step::{
     RegulationInfo, StepInfo, StepInfoOptions, band_settling_time, regulation_info, step_info,
 };
 use crate::model::state::{STATE_NAMES, idx};
-use crate::model::{Demand, StateVec};
+use crate::model::{Demand, Input, StateVec};
 use crate::sim::reference::REFERENCE_CHANNELS;
 use crate::sim::{RunStatus, Setpoints, SimResult};
 use crate::validate::{FieldError, positive};
@@ -467,6 +467,24 @@ fn channel(
     })
 }
 
+/// The control effort's integrand at one sample, `‖u − u_hover‖²` (thrust
+/// about hover, the torques about zero).
+pub(crate) fn effort_integrand(u: &Input, hover_thrust: f64) -> f64 {
+    let mut d = *u;
+    d[0] -= hover_thrust;
+    d.norm_squared()
+}
+
+/// The fraction of the flight's control updates the rotors saturated (0
+/// for a flight without updates).
+pub(crate) fn saturated_fraction(result: &SimResult) -> f64 {
+    if result.control_updates == 0 {
+        0.0
+    } else {
+        result.saturated_updates as f64 / result.control_updates as f64
+    }
+}
+
 /// Index and size of the largest |y − target|.
 pub(crate) fn peak_deviation(y: &[f64], target: f64) -> (usize, f64) {
     y.iter()
@@ -522,11 +540,7 @@ pub fn flight_metrics(
     let effort: Vec<f64> = traj
         .u
         .iter()
-        .map(|u| {
-            let mut d = *u;
-            d[0] -= hover_thrust;
-            d.norm_squared()
-        })
+        .map(|u| effort_integrand(u, hover_thrust))
         .collect();
     FlightMetrics {
         diverged,
@@ -534,11 +548,7 @@ pub fn flight_metrics(
         channels,
         control_effort: trapz(t, &effort).unwrap_or(0.0),
         peak_rotor_speed: result.peak_rotor_speed,
-        saturated_fraction: if result.control_updates == 0 {
-            0.0
-        } else {
-            result.saturated_updates as f64 / result.control_updates as f64
-        },
+        saturated_fraction: saturated_fraction(result),
         peak_tilt_deg: peak_tilt(&traj.x).to_degrees(),
         demand: result.demand,
     }

@@ -17,7 +17,8 @@
 //! every kind of channel.
 
 use super::flight::{
-    ReferenceFit, Role, SETTLING_THRESHOLD, SuccessBands, peak_deviation, peak_tilt,
+    ReferenceFit, Role, SETTLING_THRESHOLD, SuccessBands, effort_integrand, peak_deviation,
+    peak_tilt, saturated_fraction,
 };
 use super::integral::{iae, trapz};
 use super::peaks::overshoot_peaks;
@@ -377,11 +378,8 @@ pub fn headline(
         }
     }
     cols.e.clear();
-    cols.e.extend(traj.u.iter().map(|u| {
-        let mut d = *u;
-        d[0] -= hover_thrust;
-        d.norm_squared()
-    }));
+    cols.e
+        .extend(traj.u.iter().map(|u| effort_integrand(u, hover_thrust)));
     Headline {
         success,
         z,
@@ -389,11 +387,7 @@ pub fn headline(
         settling_time_max: worst,
         control_effort: trapz(t, &cols.e).unwrap_or(0.0),
         peak_rotor_speed: result.peak_rotor_speed,
-        saturated_fraction: if result.control_updates == 0 {
-            0.0
-        } else {
-            result.saturated_updates as f64 / result.control_updates as f64
-        },
+        saturated_fraction: saturated_fraction(result),
         peak_tilt_deg: peak_tilt(&traj.x).to_degrees(),
         demand: result.demand,
     }
