@@ -115,14 +115,52 @@ fn zero_at_origin(li: &LoopSystem) -> bool {
 /// [`MarginError::IllPosed`], [`MarginError::NoConvergence`], and
 /// [`MarginError::Input`] for a non-finite skew.
 pub fn loop_margins(sys: &LoopSystem, opts: &MarginOptions) -> Result<MarginReport, MarginError> {
-    if !opts.skew.is_finite() {
-        return Err(crate::LinalgError::InvalidArgument {
+    check_skew(opts)?;
+    let closed_loop_poles = sys.check_closed_loop_stable()?;
+    margins_of_stable_loop(sys, opts, closed_loop_poles)
+}
+
+/// [`loop_margins`] with the closed-loop poles supplied: `closed_loop_poles`
+/// must be the eigenvalues of `sys`'s closed loop `feedback(L, I)`
+/// ([`LoopSystem::closed_loop_matrix`]), e.g. from
+/// [`LoopSystem::check_closed_loop_stable`] on another loop with the same
+/// closed loop. That is the case of a state feedback `u = −K x` broken at
+/// each of its m inputs in turn: every such loop closes to `A − B K`, and
+/// one eigenvalue computation of order n serves all m loops instead of one
+/// per loop. The poles are checked for stability as in [`loop_margins`];
+/// that they belong to `sys` is the caller's responsibility.
+///
+/// # Errors
+/// As [`loop_margins`].
+pub fn loop_margins_with_closed_loop(
+    sys: &LoopSystem,
+    opts: &MarginOptions,
+    closed_loop_poles: &[Complex<f64>],
+) -> Result<MarginReport, MarginError> {
+    check_skew(opts)?;
+    sys.check_stable_poles(closed_loop_poles)?;
+    margins_of_stable_loop(sys, opts, closed_loop_poles.to_vec())
+}
+
+fn check_skew(opts: &MarginOptions) -> Result<(), MarginError> {
+    if opts.skew.is_finite() {
+        Ok(())
+    } else {
+        Err(crate::LinalgError::InvalidArgument {
             name: "skew",
             reason: "the disk-margin skew must be a finite number",
         }
-        .into());
+        .into())
     }
-    let closed_loop_poles = sys.check_closed_loop_stable()?;
+}
+
+/// The margins of `sys`, whose closed loop has the stable poles
+/// `closed_loop_poles`.
+fn margins_of_stable_loop(
+    sys: &LoopSystem,
+    opts: &MarginOptions,
+    closed_loop_poles: Vec<Complex<f64>>,
+) -> Result<MarginReport, MarginError> {
     let m = sys.channels();
     let dt = sys.dt();
     let open_loop = eigenvalues(sys.a(), dt, "open-loop Schur iteration")?;

@@ -231,6 +231,17 @@ impl LoopSystem {
             self.dt,
             "closed-loop Schur iteration",
         )?;
+        self.check_stable_poles(&ev)?;
+        Ok(ev)
+    }
+
+    /// Checks that the closed-loop poles `ev` (the eigenvalues of
+    /// [`Self::closed_loop_matrix`], however obtained) all lie in the open
+    /// left half plane (continuous) or inside the unit circle (discrete).
+    ///
+    /// # Errors
+    /// [`MarginError::UnstableClosedLoop`] with the most unstable pole.
+    pub(crate) fn check_stable_poles(&self, ev: &[Complex<f64>]) -> Result<(), MarginError> {
         let discrete = self.dt.is_some();
         let badness = |z: &Complex<f64>| if discrete { z.norm() - 1.0 } else { z.re };
         if let Some(worst) = ev
@@ -249,7 +260,7 @@ impl LoopSystem {
                 },
             });
         }
-        Ok(ev)
+        Ok(())
     }
 }
 

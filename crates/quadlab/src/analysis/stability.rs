@@ -86,6 +86,9 @@
 //! [`crate::linalg::margins`]: every phase crossing (critical gains) and gain
 //! crossing located to machine precision on a pole-adapted frequency grid
 //! (no fixed scan range), the closed loop `A − B K` required to be stable.
+//! Every input loop closes to `A − B K`, so its eigenvalues are computed
+//! once, on the loop of input 0, and shared by all m loops
+//! ([`crate::linalg::margins::loop_margins_with_closed_loop`]).
 
 use nalgebra::{Complex, DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};
@@ -93,7 +96,7 @@ use thiserror::Error;
 
 use crate::controllers::LinearController;
 use crate::linalg::margins::{
-    FrequencyResponse, LoopSystem, MarginError, MarginOptions, loop_margins,
+    FrequencyResponse, LoopSystem, MarginError, MarginOptions, loop_margins_with_closed_loop,
 };
 use crate::linalg::{
     LinalgError, StabilityCertificate, eigenvalues as linalg_eigenvalues, expm_phi1, zoh_discretize,
@@ -724,9 +727,22 @@ pub fn input_loop_margins(
     k: &DMatrix<f64>,
 ) -> Result<Vec<LoopMargins>, StabilityError> {
     check_feedback(a, b, k)?;
+    // Every input loop closes to A − B K: its poles are computed (and
+    // checked stable) once, on the loop of input 0, for all m loops.
+    let mut closed_loop_poles = None;
     (0..b.ncols())
         .map(|i| {
-            let report = loop_margins(&input_loop(a, b, k, i)?, &MarginOptions::default())?;
+            let li = input_loop(a, b, k, i)?;
+            let opts = MarginOptions::default();
+            let report = match &closed_loop_poles {
+                None => {
+                    let poles = li.check_closed_loop_stable()?;
+                    let report = loop_margins_with_closed_loop(&li, &opts, &poles)?;
+                    closed_loop_poles = Some(poles);
+                    report
+                }
+                Some(poles) => loop_margins_with_closed_loop(&li, &opts, poles)?,
+            };
             let c = &report.loops[0].classical;
             Ok(LoopMargins {
                 input: i,
