@@ -54,5 +54,5 @@ pub use eigen::{BLOCKED_EIGEN_ORDER, eigenvalues};
 pub use error::LinalgError;
 pub use expm::{expm, try_expm};
 pub use lyapunov::{solve_continuous_lyapunov, solve_discrete_lyapunov};
-pub use phi1::expm_phi1;
+pub use phi1::{expm_phi1, phi1};
 pub use solution::RiccatiSolution;

@@ -33,6 +33,38 @@ const MAX_DEGREE: usize = 14;
 /// [`LinalgError::NonFinite`] for non-finite entries or a result that
 /// overflows.
 pub fn expm_phi1(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgError> {
+    let (e, f) = phi_functions(m, Want::Both)?;
+    Ok((e, f))
+}
+
+/// `φ₁(M)` alone, the same matrix to the bit as [`expm_phi1`]'s second
+/// result, with the same errors, for less work: two of its matrix products
+/// only serve `e^M` — `e^X = I + X φ₁(X)` when no doubling follows
+/// (`‖M‖₁ ≤ 1/2`), and the last squaring `e^{2X} = (e^X)²` otherwise. The
+/// squaring is still done where it could overflow (`n · max|e^X|² ≥`
+/// `f64::MAX/2`), so that an `e^M` that [`expm_phi1`] refuses as overflowing
+/// is refused here too. The sampled-data scan evaluates `φ₁(A T)` at every
+/// period and needs no `e^{A T}` (`Ad = I + T A φ₁(A T)`), so this saves a
+/// product per period (of 3 to 6 at the short periods where `‖A T‖₁ ≤ 1/2`).
+///
+/// # Errors
+/// As [`expm_phi1`].
+pub fn phi1(m: &DMatrix<f64>) -> Result<DMatrix<f64>, LinalgError> {
+    phi_functions(m, Want::Phi1).map(|(_, f)| f)
+}
+
+/// Which results [`phi_functions`] must deliver.
+#[derive(Clone, Copy, PartialEq)]
+enum Want {
+    Both,
+    /// φ₁ only: the returned `e^M` is an empty matrix.
+    Phi1,
+}
+
+fn phi_functions(
+    m: &DMatrix<f64>,
+    want: Want,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgError> {
     let n = check_square(m, "M")?;
     check_finite(m, "M")?;
     let id = DMatrix::<f64>::identity(n, n);
@@ -57,24 +89,49 @@ pub fn expm_phi1(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), Linal
             f[(i, i)] += coef(k);
         }
     }
+    let overflow = || LinalgError::NonFinite {
+        matrix: "e^M or φ₁(M)",
+    };
+    if want == Want::Phi1 && s == 0 {
+        return if f.iter().all(|v| v.is_finite()) {
+            Ok((DMatrix::zeros(0, 0), f))
+        } else {
+            Err(overflow())
+        };
+    }
     let mut e = &x * &f;
     for i in 0..n {
         e[(i, i)] += 1.0;
     }
-    for _ in 0..s {
+    for step in 0..s {
         let mut ep = e.clone();
         for i in 0..n {
             ep[(i, i)] += 1.0;
         }
         f = (&f * ep) * 0.5;
+        let last = step + 1 == s;
+        if want == Want::Phi1 && last {
+            // Σₖ |eᵢₖ eₖⱼ| ≤ n max|e|²: below f64::MAX/2 (room for the
+            // rounding of the sum) no entry of e² overflows.
+            let emax = e.amax();
+            if (n as f64) * emax * emax < 0.5 * f64::MAX && e.iter().all(|v| v.is_finite()) {
+                e = DMatrix::zeros(0, 0);
+                break;
+            }
+        }
         e = &e * &e;
     }
     if e.iter().chain(f.iter()).all(|v| v.is_finite()) {
-        Ok((e, f))
+        Ok((
+            if want == Want::Both {
+                e
+            } else {
+                DMatrix::zeros(0, 0)
+            },
+            f,
+        ))
     } else {
-        Err(LinalgError::NonFinite {
-            matrix: "e^M or φ₁(M)",
-        })
+        Err(overflow())
     }
 }
 
@@ -138,6 +195,34 @@ mod tests {
             assert!((&e - &ad).amax() <= 1e-13 * ad.amax(), "e^(AT), T = {t}");
             assert!((&f - gamma / t).amax() <= 1e-13 * scale, "φ₁(AT), T = {t}");
         }
+    }
+
+    #[test]
+    fn phi1_alone_is_the_same_matrix_and_the_same_errors() {
+        // Short and long periods (no doubling, several), and overflow of e^M.
+        let n = 7;
+        let mut s = 3u64;
+        let a = DMatrix::from_fn(n, n, |_, _| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        });
+        for t in [0.0, 1e-6, 1e-2, 0.3, 2.0, 50.0, 1e3] {
+            let m = &a * t;
+            match (expm_phi1(&m), phi1(&m)) {
+                (Ok((_, want)), Ok(got)) => assert_eq!(got, want, "T = {t}"),
+                (Err(want), Err(got)) => assert_eq!(got, want, "T = {t}"),
+                (want, got) => panic!("T = {t}: {want:?} vs {got:?}"),
+            }
+        }
+        // e^M overflows (and is refused) while φ₁(M) would still be finite.
+        let big = DMatrix::from_element(1, 1, 709.0);
+        assert!(expm_phi1(&big).is_ok());
+        let over = DMatrix::from_element(1, 1, 712.0);
+        assert!(expm_phi1(&over).is_err());
+        assert!(phi1(&over).is_err());
+        assert!(phi1(&DMatrix::zeros(2, 3)).is_err());
     }
 
     #[test]

@@ -54,7 +54,7 @@
 //! certificate is sufficient (with a margin for the rounding of `S`), so the
 //! scan takes the decisions it takes with ρ, except possibly at a period
 //! where the computed ρ is within rounding of 1. `Γ/T` is
-//! `φ₁(AT)` ([`crate::linalg::expm_phi1`], `n×n`).
+//! `φ₁(AT)` ([`crate::linalg::phi1`], `n×n`, without `e^{AT}`).
 //!
 //! # Any controller's loop
 //!
@@ -99,7 +99,7 @@ use crate::linalg::margins::{
     FrequencyResponse, LoopSystem, MarginError, MarginOptions, loop_margins_with_closed_loop,
 };
 use crate::linalg::{
-    LinalgError, StabilityCertificate, eigenvalues as linalg_eigenvalues, expm_phi1, zoh_discretize,
+    LinalgError, StabilityCertificate, eigenvalues as linalg_eigenvalues, phi1, zoh_discretize,
 };
 
 /// Shortest period of the [`max_stable_period`] scan (s).
@@ -446,8 +446,7 @@ pub fn sampled_closed_loop(
 /// `Γ/T = φ₁(A T)` with `Γ = ∫₀ᵀ e^{As} ds` (an `n×n` computation, not the
 /// `2n×2n` block exponential of `zoh_discretize(A, I, T)`).
 fn gamma_over_t(a: &DMatrix<f64>, period: f64) -> Result<DMatrix<f64>, StabilityError> {
-    let (_, phi1) = expm_phi1(&(a * period))?;
-    Ok(phi1)
+    Ok(phi1(&(a * period))?)
 }
 
 /// Spectral radius of `Ad − Bd K` at `period` (computed in delta form, see
