@@ -61,8 +61,10 @@ written to JSON files; scipy.linalg.solve_continuous_are is timed on each
 (timeit, best of --repeats) and `quadlab lqr --system FILE --json` (the whole
 command: CARE, residual, eigenvalues, sampled-data check and scan, margins)
 and `... --no-margins` are timed on the same files in the same run (best of
---repeats wall-clock runs), with the ratio to SciPy; --baseline BIN times a
-second quadlab binary (e.g. an older build) alongside. SciPy's BLAS threads
+--repeats runs), with the ratio to SciPy; --baseline BIN times a second
+quadlab binary (e.g. an older build) alongside. Times are CPU time (SciPy:
+the process's; quadlab: user + system of the child), which a machine shared
+with other builds inflates far less than wall-clock time. SciPy's BLAS threads
 are whatever OPENBLAS_NUM_THREADS says (printed); set it to 1 for a
 one-core comparison.
 """
@@ -377,8 +379,13 @@ def best_wall(cmd, cwd, repeats, what):
     return best
 
 
-def best_timeit(fn, repeats):
-    timer = timeit.Timer(fn)
+def best_cpu(cmd, cwd, repeats, what):
+    """Best CPU time (user + system) of `repeats` runs of `cmd`."""
+    return min(wall_and_cpu(cmd, cwd, what)[1] for _ in range(repeats))
+
+
+def best_timeit(fn, repeats, timer=time.perf_counter):
+    timer = timeit.Timer(fn, timer=timer)
     number, _ = timer.autorange()
     return min(timer.repeat(repeat=repeats, number=number)) / number
 
@@ -443,16 +450,17 @@ def dense_main(args, exe, root):
                 json.dump({"A": a.tolist(), "B": b.tolist(), "Q": q.tolist(), "R": r.tolist()}, f)
             print(f"dense {n}x{m}: SciPy ...", file=sys.stderr)
             p_sp = scipy.linalg.solve_continuous_are(a, b, q, r)
-            t_sp = best_timeit(lambda: scipy.linalg.solve_continuous_are(a, b, q, r), args.repeats)
+            t_sp = best_timeit(lambda: scipy.linalg.solve_continuous_are(a, b, q, r), args.repeats,
+                               timer=time.process_time)
             cmd = [exe, "lqr", "--system", path, "--json"]
             print(f"dense {n}x{m}: quadlab ...", file=sys.stderr)
             ql = json.loads(run(cmd, root, "quadlab lqr --system"))
-            t_all = best_wall(cmd, root, args.repeats, "quadlab lqr --system")
-            t_nom = best_wall(cmd + ["--no-margins"], root, args.repeats, "quadlab lqr --system")
+            t_all = best_cpu(cmd, root, args.repeats, "quadlab lqr --system")
+            t_nom = best_cpu(cmd + ["--no-margins"], root, args.repeats, "quadlab lqr --system")
             t_base = None
             if args.baseline:
                 print(f"dense {n}x{m}: baseline ...", file=sys.stderr)
-                t_base = best_wall([args.baseline] + cmd[1:], root, args.repeats, "baseline lqr")
+                t_base = best_cpu([args.baseline] + cmd[1:], root, args.repeats, "baseline lqr")
             p_ql = np.array(ql["P"])
             rows.append((n, m, t_sp, t_all, t_nom, t_base,
                          care_residual(a, b, q, r, p_sp), care_residual(a, b, q, r, p_ql),
@@ -464,7 +472,7 @@ def dense_main(args, exe, root):
       f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} -> {load1[0]:.2f}")
     w(f"Python {platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}, "
       f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}; best of "
-      f"{args.repeats}")
+      f"{args.repeats}, CPU time")
     w(f"  {'system':<9} {'SciPy CARE':>11} {'quadlab lqr':>12} {'ratio':>7} {'--no-margins':>13} "
       f"{'ratio':>7} {'baseline':>10} {'res SciPy':>10} {'res quadlab':>12} {'dP/|P|':>8}")
     for n, m, t_sp, t_all, t_nom, t_base, r_sp, r_ql, r_own, dp in rows:
@@ -472,7 +480,7 @@ def dense_main(args, exe, root):
         w(f"  {f'{n}x{m}':<9} {fmt_t(t_sp):>11} {fmt_t(t_all):>12} {t_all / t_sp:>6.2f}x "
           f"{fmt_t(t_nom):>13} {t_nom / t_sp:>6.2f}x {base:>10} {r_sp:>10.1e} {r_ql:>12.1e} "
           f"{dp:>8.1e}")
-    w("  ratio = quadlab whole process / SciPy solve_continuous_are alone (< 1: quadlab faster);")
+    w("  ratio = quadlab whole process / SciPy solve_continuous_are alone, CPU time (< 1: quadlab faster);")
     w("  residuals recomputed in NumPy (quadlab's relative residual); dP = max|P_quadlab - P_scipy|")
     return 0
 
