@@ -57,6 +57,25 @@ fn hessenberg_response_matches_dense_solve() {
 }
 
 #[test]
+fn supplied_closed_loop_poles_give_the_same_margins_and_are_checked() {
+    // L = 2/((s + 1)(s + 2)(s + 3)): closed loop s³ + 6s² + 11s + 8, stable.
+    let sys = tf(&[2.0], &[1.0, 6.0, 11.0, 6.0], None);
+    let opts = MarginOptions::default();
+    let poles = sys.check_closed_loop_stable().unwrap();
+    assert_eq!(
+        loop_margins_with_closed_loop(&sys, &opts, &poles).unwrap(),
+        loop_margins(&sys, &opts).unwrap()
+    );
+    // An unstable pole among the supplied ones is refused as loop_margins would.
+    let mut bad = poles.clone();
+    bad[0] = Complex::new(0.5, 0.0);
+    assert!(matches!(
+        loop_margins_with_closed_loop(&sys, &opts, &bad),
+        Err(MarginError::UnstableClosedLoop { .. })
+    ));
+}
+
+#[test]
 fn pole_on_the_axis_gives_none_not_nan() {
     // 1/s at s = 0.
     let sys = LoopSystem::new(
