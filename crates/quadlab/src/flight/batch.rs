@@ -224,7 +224,8 @@ pub fn fly_batch(
 }
 
 /// One batch of at most `engine.lanes()` compatible scenarios on `engine`
-/// (unused lanes fly a copy of the last flight and are dropped); `None`
+/// (unused lanes hold a copy of the last flight, stopped before the first
+/// step, and are dropped); `None`
 /// when the batched engine does not apply after all (a linear plant whose
 /// lanes' zeros differ).
 fn fly_lanes(
@@ -319,6 +320,7 @@ fn fly_group<const L: usize>(
                 .then(|| Environment::new(&s.disturbance, s.sim.dt, derive_seed(s.seed, 0))),
             x0: s.x0,
             log: logs.pop().unwrap_or_default(),
+            used: l < n,
         }
     });
     let params: [QuadParams; L] = std::array::from_fn(|l| lane_of(l).params);

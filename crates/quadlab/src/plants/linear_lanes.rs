@@ -1,6 +1,9 @@
 //! The linear model about hover ([`LinearPlant`]) for `L` airframes at
-//! once, for the batched engine: the same products by the nonzero columns
-//! of A and B, summed in the same order, and the same external terms.
+//! once, for the batched engine: the same products over the nonzero
+//! entries of A and B, summed in the same order, and the same external
+//! terms.
+
+use nalgebra::SMatrix;
 
 use super::linear::LinearPlant;
 use crate::model::dynamics_lanes::{ExternalLanes, RigidBodyLanes};
@@ -9,36 +12,35 @@ use crate::model::state::idx;
 use crate::model::{QuadParams, RigidBody, StateVec};
 use crate::sim::batch::LanePlant;
 
-/// The nonzero columns `(j, M[:, j])` of `L` matrices lane-wise.
-type Columns<const L: usize> = Vec<(usize, [Lanes<L>; 12])>;
+/// The nonzero entries `(i, j, M[i, j])` of `L` matrices lane-wise, by
+/// row, then column: the order of [`LinearPlant`]'s sparse product.
+type Entries<const L: usize> = Vec<(usize, usize, Lanes<L>)>;
 
 /// `L` linear plants about hover (heading 0), lane `l` with its own
 /// parameters.
 #[derive(Debug, Clone)]
 pub struct LinearLanes<const L: usize> {
     plants: [LinearPlant; L],
-    a: Columns<L>,
-    b: Columns<L>,
+    a: Entries<L>,
+    b: Entries<L>,
     u_hover: [Lanes<L>; 4],
     body: RigidBodyLanes<L>,
 }
 
-/// The nonzero columns of `col(l, j)` (12 rows, `cols` columns) over the
-/// lanes, or `None` when the lanes' sets of nonzero columns differ (the
-/// scalar product skips a column only where it is zero).
-fn columns<const L: usize>(
-    cols: usize,
-    col: impl Fn(usize, usize) -> [f64; 12],
-) -> Option<Columns<L>> {
+/// The nonzero entries of the `L` matrices `m` (12 rows, `C` columns), or
+/// `None` when the lanes' zeros are in different places (the scalar
+/// product skips an entry only where it is zero).
+fn entries<const C: usize, const L: usize>(m: [&SMatrix<f64, 12, C>; L]) -> Option<Entries<L>> {
     let mut out = Vec::new();
-    for j in 0..cols {
-        let nonzero: [bool; L] = std::array::from_fn(|l| col(l, j).iter().any(|a| *a != 0.0));
-        if nonzero.iter().any(|n| *n != nonzero[0]) {
-            return None;
-        }
-        if nonzero[0] {
-            let c: [[f64; 12]; L] = std::array::from_fn(|l| col(l, j));
-            out.push((j, std::array::from_fn(|i| Lanes::from_fn(|l| c[l][i]))));
+    for i in 0..12 {
+        for j in 0..C {
+            let nonzero: [bool; L] = std::array::from_fn(|l| m[l][(i, j)] != 0.0);
+            if nonzero.iter().any(|n| *n != nonzero[0]) {
+                return None;
+            }
+            if nonzero[0] {
+                out.push((i, j, Lanes::from_fn(|l| m[l][(i, j)])));
+            }
         }
     }
     Some(out)
@@ -46,12 +48,12 @@ fn columns<const L: usize>(
 
 impl<const L: usize> LinearLanes<L> {
     /// Lane `l` flies `params[l]`; `None` when the lanes' models have
-    /// zeros in different columns (never for parameters drawn as positive
+    /// zeros in different places (never for parameters drawn as positive
     /// multiples of the same nominal ones).
     pub fn new(params: &[QuadParams; L]) -> Option<Self> {
         let plants = params.map(|p| LinearPlant::new(p, 0.0));
-        let a = columns(12, |l, j| plants[l].model().a.column(j).into_owned().into())?;
-        let b = columns(4, |l, j| plants[l].model().b.column(j).into_owned().into())?;
+        let a = entries(std::array::from_fn(|l| &plants[l].model().a))?;
+        let b = entries(std::array::from_fn(|l| &plants[l].model().b))?;
         let thrust = Lanes::from_fn(|l| params[l].hover_thrust());
         Some(Self {
             a,
@@ -68,14 +70,15 @@ impl<const L: usize> LinearLanes<L> {
     }
 }
 
-/// `M v` over the nonzero columns, in ascending column order from zero.
+/// `M v` over the nonzero entries: row i sums `M[i, j] v_j` in ascending
+/// `j` from +0, as [`LinearPlant`]'s sparse product does (a dozen
+/// multiply-adds per derivative about hover instead of the 150-odd of the
+/// nonzero columns).
 #[inline(always)]
-fn mul<const L: usize>(m: &Columns<L>, v: &[Lanes<L>]) -> [Lanes<L>; 12] {
+fn mul<const L: usize>(m: &Entries<L>, v: &[Lanes<L>]) -> [Lanes<L>; 12] {
     let mut out = [Lanes::splat(0.0); 12];
-    for (j, col) in m {
-        for (o, c) in out.iter_mut().zip(col) {
-            *o = *o + *c * v[*j];
-        }
+    for (i, j, a) in m {
+        out[*i] = out[*i] + *a * v[*j];
     }
     out
 }

@@ -135,6 +135,10 @@ pub struct Lane<S, D> {
     pub x0: StateVec,
     /// The log to fill.
     pub log: Trajectory,
+    /// Whether the lane flies: a lane that fills a partial batch is
+    /// stopped before the first step (it costs none of the per-lane work;
+    /// its result is not a flight, to be dropped).
+    pub used: bool,
 }
 
 /// A lane's record of its run, as the scalar engine keeps it.
@@ -219,7 +223,7 @@ where
             last_t: 0.0,
         }
     });
-    let mut active: [bool; L] = std::array::from_fn(|l| rec[l].status.completed());
+    let mut active: [bool; L] = std::array::from_fn(|l| lanes[l].used && rec[l].status.completed());
     // Lanes with ideal rotors hold their output between updates.
     let held: [bool; L] = std::array::from_fn(|l| lanes[l].actuator.held_output().is_some());
     let all_held = held.iter().all(|h| *h);
