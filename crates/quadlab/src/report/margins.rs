@@ -21,6 +21,7 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 use nalgebra::Complex;
+use rayon::prelude::*;
 
 use super::{ReportError, write_listed};
 use crate::analysis::loops::{BreakPoint, INPUT_CHANNEL_NAMES, LoopAnalysis, LoopForm, LoopPath};
@@ -420,15 +421,23 @@ fn figure_blocks(
     title: &str,
     files: &mut Vec<PathBuf>,
 ) -> Result<Vec<Block>, ReportError> {
+    // Rendered in parallel (each figure's bytes depend only on the
+    // figure), written in order.
+    let rendered = input_figures(controllers, title)
+        .into_par_iter()
+        .map(|(fig, kind)| {
+            let size = if kind == "bode" {
+                BODE_SIZE
+            } else {
+                FIGURE_SIZE
+            };
+            let svg = render_svg(&fig, size)?;
+            let png = render_png(&fig, size)?;
+            Ok((fig, kind, svg, png))
+        })
+        .collect::<Result<Vec<_>, quadlab_render::plot::PlotError>>()?;
     let mut blocks = Vec::new();
-    for (fig, kind) in input_figures(controllers, title) {
-        let size = if kind == "bode" {
-            BODE_SIZE
-        } else {
-            FIGURE_SIZE
-        };
-        let svg = render_svg(&fig, size)?;
-        let png = render_png(&fig, size)?;
+    for (fig, kind, svg, png) in rendered {
         let file = format!("figures/{stem}-{kind}.svg");
         write_listed(&dir.join(&file), svg.as_bytes(), files)?;
         write_listed(&dir.join(format!("figures/{stem}-{kind}.png")), &png, files)?;

@@ -422,38 +422,19 @@ pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBu
     } = study;
     let PaperFigures { figures, omitted } = paper_figures(runs);
 
-    let mut files = Vec::new();
-    // Figures, rendered in parallel.
-    let rendered: Vec<(PaperFigure, String, Vec<u8>)> = figures
-        .into_par_iter()
-        .map(|f| {
-            let svg = render_svg(&f.figure, FIGURE_SIZE)?;
-            let png = render_png(&f.figure, FIGURE_SIZE)?;
-            Ok((f, svg, png))
-        })
-        .collect::<Result<_, quadlab_render::plot::PlotError>>()?;
-    for (f, svg, png) in &rendered {
-        for (ext, bytes) in [("svg", svg.as_bytes()), ("png", png.as_slice())] {
-            let p = dir.join("figures").join(format!("{}.{ext}", f.stem));
-            write_listed(&p, bytes, &mut files)?;
-        }
-    }
-    // Trajectories, formatted and written in parallel.
+    // The flight figures (rendered in parallel), the trajectories
+    // (formatted and written in parallel) and, beside them, the margins
+    // section with its figures; each file's bytes depend only on the
+    // study, and `files` lists them in the same order whatever the
+    // scheduling.
     let csv_rel = |r: &PaperRun| format!("case{}/{}.csv", r.case, r.stem());
-    let all: Vec<&PaperRun> = runs.iter().chain(euler_case2).collect();
-    let written = all
-        .par_iter()
-        .map(|r| {
-            let p = dir.join(csv_rel(r));
-            let csv = trajectory_csv::to_csv_every(&r.result.trajectory, csv_every)?;
-            write_atomic(&p, &csv).map_err(|source| ReportError::Io {
-                path: p.display().to_string(),
-                source,
-            })?;
-            Ok(p)
-        })
-        .collect::<Result<Vec<PathBuf>, ReportError>>()?;
-    files.extend(written);
+    let mut margin_files = Vec::new();
+    let (flights, margins_section) = rayon::join(
+        || flight_files(dir, runs, euler_case2, figures, csv_every, &csv_rel),
+        || super::margins::paper_section(dir, margins, &mut margin_files),
+    );
+    let (rendered, mut files) = flights?;
+    let margins_section = margins_section?;
     let mut records = Vec::new();
     for r in runs.iter().chain(euler_case2) {
         let rel = csv_rel(r);
@@ -504,8 +485,7 @@ pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBu
         &serde_json::to_vec_pretty(&metrics)?,
         &mut files,
     )?;
-
-    let margins_section = super::margins::paper_section(dir, margins, &mut files)?;
+    files.extend(margin_files);
     let doc = build_document(study, &rendered, &omitted, margins_section);
     for (name, text) in [
         ("report.md", render_markdown(&doc)),
@@ -514,6 +494,50 @@ pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBu
         write_listed(&dir.join(name), text.as_bytes(), &mut files)?;
     }
     Ok(files)
+}
+
+/// The flight figures (SVG and PNG, rendered in parallel) and one
+/// trajectory CSV per flight of `runs` and `euler_case2` at every
+/// `csv_every`-th logged sample (formatted and written in parallel), under
+/// `dir`: the rendered figures and the files written, figures first.
+fn flight_files(
+    dir: &Path,
+    runs: &[PaperRun],
+    euler_case2: &[PaperRun],
+    figures: Vec<PaperFigure>,
+    csv_every: usize,
+    csv_rel: &(dyn Fn(&PaperRun) -> String + Sync),
+) -> Result<(Vec<(PaperFigure, String, Vec<u8>)>, Vec<PathBuf>), ReportError> {
+    let mut files = Vec::new();
+    let rendered: Vec<(PaperFigure, String, Vec<u8>)> = figures
+        .into_par_iter()
+        .map(|f| {
+            let svg = render_svg(&f.figure, FIGURE_SIZE)?;
+            let png = render_png(&f.figure, FIGURE_SIZE)?;
+            Ok((f, svg, png))
+        })
+        .collect::<Result<_, quadlab_render::plot::PlotError>>()?;
+    for (f, svg, png) in &rendered {
+        for (ext, bytes) in [("svg", svg.as_bytes()), ("png", png.as_slice())] {
+            let p = dir.join("figures").join(format!("{}.{ext}", f.stem));
+            write_listed(&p, bytes, &mut files)?;
+        }
+    }
+    let all: Vec<&PaperRun> = runs.iter().chain(euler_case2).collect();
+    let written = all
+        .par_iter()
+        .map(|r| {
+            let p = dir.join(csv_rel(r));
+            let csv = trajectory_csv::to_csv_every(&r.result.trajectory, csv_every)?;
+            write_atomic(&p, &csv).map_err(|source| ReportError::Io {
+                path: p.display().to_string(),
+                source,
+            })?;
+            Ok(p)
+        })
+        .collect::<Result<Vec<PathBuf>, ReportError>>()?;
+    files.extend(written);
+    Ok((rendered, files))
 }
 
 fn build_document(
