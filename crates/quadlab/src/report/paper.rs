@@ -496,6 +496,9 @@ pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBu
     Ok(files)
 }
 
+/// A flight figure with its SVG text and PNG bytes.
+type RenderedFigure = (PaperFigure, String, Vec<u8>);
+
 /// The flight figures (SVG and PNG, rendered in parallel) and one
 /// trajectory CSV per flight of `runs` and `euler_case2` at every
 /// `csv_every`-th logged sample (formatted and written in parallel), under
@@ -507,9 +510,9 @@ fn flight_files(
     figures: Vec<PaperFigure>,
     csv_every: usize,
     csv_rel: &(dyn Fn(&PaperRun) -> String + Sync),
-) -> Result<(Vec<(PaperFigure, String, Vec<u8>)>, Vec<PathBuf>), ReportError> {
+) -> Result<(Vec<RenderedFigure>, Vec<PathBuf>), ReportError> {
     let mut files = Vec::new();
-    let rendered: Vec<(PaperFigure, String, Vec<u8>)> = figures
+    let rendered: Vec<RenderedFigure> = figures
         .into_par_iter()
         .map(|f| {
             let svg = render_svg(&f.figure, FIGURE_SIZE)?;
@@ -542,7 +545,7 @@ fn flight_files(
 
 fn build_document(
     study: &PaperStudy,
-    figures: &[(PaperFigure, String, Vec<u8>)],
+    figures: &[RenderedFigure],
     omitted: &[(usize, String)],
     margins_section: Vec<Block>,
 ) -> Document {
