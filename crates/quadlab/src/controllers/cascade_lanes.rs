@@ -71,6 +71,7 @@ impl<const L: usize> CascadeLanes<L> {
 }
 
 impl<const L: usize> LaneController<L> for CascadeLanes<L> {
+    #[inline(always)]
     fn update(
         &mut self,
         _t: f64,

@@ -48,6 +48,7 @@ impl LqrLanes {
 }
 
 impl<const L: usize> LaneController<L> for LqrLanes {
+    #[inline(always)]
     fn update(
         &mut self,
         _t: f64,

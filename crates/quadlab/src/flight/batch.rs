@@ -17,7 +17,7 @@
 
 use super::run::{RunError, derive_seed, run_with_design};
 use crate::controllers::DesignContext;
-use crate::controllers::lanes::lane_controller;
+use crate::controllers::lanes::{LaneControllers, lane_controller};
 use crate::disturbances::Environment;
 use crate::model::lanes::Lanes;
 use crate::model::{Actuator, QuadParams, StateVec};
@@ -147,11 +147,12 @@ impl Sensor for LaneSensor {
 /// effectiveness `(kf, kf, kf, km)` ratios (`flight::run`'s mismatch; a
 /// factor of exactly one changes no bit).
 struct Mismatch<'a, const L: usize> {
-    inner: &'a mut dyn LaneController<L>,
+    inner: &'a mut LaneControllers<L>,
     scale: [Lanes<L>; 4],
 }
 
 impl<const L: usize> LaneController<L> for Mismatch<'_, L> {
+    #[inline(always)]
     fn update(
         &mut self,
         t: f64,
@@ -298,7 +299,7 @@ fn fly_group<const L: usize>(
         })
     };
     let mut controller = Mismatch {
-        inner: inner.as_mut(),
+        inner: &mut inner,
         scale: std::array::from_fn(scale),
     };
     let lanes: [Lane<LaneSensor, Environment>; L] = std::array::from_fn(|l| {
