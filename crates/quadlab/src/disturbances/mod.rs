@@ -88,6 +88,17 @@ impl DisturbanceConfig {
         self.wind == [0.0; 3] && self.turbulence.is_none() && self.kick.is_empty()
     }
 
+    /// Whether a flight in it is, to the bit, the flight in calm air with
+    /// no disturbance at all ([`crate::sim::Calm`]): no wind (every
+    /// component +0.0, the bits of calm air; a −0.0 would change the sign
+    /// of a zero relative airspeed), turbulence or kick. The engines then
+    /// fly it without evaluating an [`Environment`] at every step.
+    pub fn flies_as_calm(&self) -> bool {
+        self.wind.iter().all(|w| w.to_bits() == 0)
+            && self.turbulence.is_none()
+            && self.kick.is_empty()
+    }
+
     /// Checks every field (`prefix` names them).
     pub fn validate(&self, prefix: &str) -> Result<(), FieldError> {
         for (i, w) in self.wind.iter().enumerate() {
@@ -347,6 +358,46 @@ impl Disturbance for Environment {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// What `flies_as_calm` promises: the environment it describes gives
+    /// exactly `Calm`'s influences (every bit, at every step), so flying
+    /// it with `Calm` changes nothing; a −0.0 wind component does not.
+    #[test]
+    fn calm_air_is_calm_to_the_bit() {
+        let bits = |e: &External| {
+            let mut v: Vec<u64> = e.force.iter().map(|x| x.to_bits()).collect();
+            v.extend(e.torque.iter().chain(e.wind.iter()).map(|x| x.to_bits()));
+            v
+        };
+        let calm = DisturbanceConfig::default();
+        assert!(calm.flies_as_calm());
+        let mut env = Environment::new(&calm, 1e-3, 7);
+        for k in 0..10_000 {
+            assert_eq!(
+                bits(&env.at(k as f64 * 1e-3, 1e-3)),
+                bits(&External::default())
+            );
+        }
+        let signed_zero = DisturbanceConfig {
+            wind: [0.0, -0.0, 0.0],
+            ..DisturbanceConfig::default()
+        };
+        assert!(signed_zero.is_calm() && !signed_zero.flies_as_calm());
+        assert_ne!(
+            bits(&Environment::new(&signed_zero, 1e-3, 7).at(0.0, 1e-3)),
+            bits(&External::default())
+        );
+        let kicked = DisturbanceConfig {
+            kick: vec![Kick {
+                time: 1.0,
+                duration: 0.1,
+                force: [0.0; 3],
+                torque: [0.0; 3],
+            }],
+            ..DisturbanceConfig::default()
+        };
+        assert!(!kicked.flies_as_calm());
+    }
 
     fn stats(xs: &[f64]) -> (f64, f64) {
         let n = xs.len() as f64;

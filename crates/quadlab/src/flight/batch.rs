@@ -120,13 +120,6 @@ fn same_batch(a: &Scenario, b: &Scenario) -> bool {
         && a.sensor.is_perfect() == b.sensor.is_perfect()
 }
 
-/// Whether `s` flies in calm air: no wind (every component +0.0, the
-/// bits calm [`Environment`] returns), turbulence or kick.
-fn calm(s: &Scenario) -> bool {
-    let d = &s.disturbance;
-    d.wind.iter().all(|w| w.to_bits() == 0) && d.turbulence.is_none() && d.kick.is_empty()
-}
-
 /// A perfect or a noisy sensor, per lane.
 enum LaneSensor {
     Perfect(PerfectSensor),
@@ -317,7 +310,7 @@ fn fly_group<const L: usize>(
         Lane {
             actuator: Actuator::new(&s.params, &s.actuator),
             sensor,
-            disturbance: (!calm(s))
+            disturbance: (!s.disturbance.flies_as_calm())
                 .then(|| Environment::new(&s.disturbance, s.sim.dt, derive_seed(s.seed, 0))),
             x0: s.x0,
             log: logs.pop().unwrap_or_default(),

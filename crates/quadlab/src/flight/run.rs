@@ -172,8 +172,8 @@ fn fly_designed(
 }
 
 /// Flies `s` on `plant` with `controller`, under the scenario's actuator,
-/// disturbances and sensor (also passed as its own type: a perfect sensor
-/// then costs nothing).
+/// disturbances and sensor (also passed as their own types: a perfect
+/// sensor and calm air then cost nothing).
 fn fly<const N: usize, P: Plant<N>>(
     s: &Scenario,
     plant: &P,
@@ -196,13 +196,18 @@ fn fly_with<const N: usize, P: Plant<N>, S: Sensor>(
     sensor: S,
 ) -> Result<SimResult, RunError> {
     let actuator = Actuator::new(&s.params, &s.actuator);
-    let env = Environment::new(&s.disturbance, s.sim.dt, derive_seed(s.seed, 0));
-    let result = Simulation::new(plant, controller, &s.reference, actuator)
+    let sim = Simulation::new(plant, controller, &s.reference, actuator)
         .from(s.x0)
         .config(s.sim)
-        .disturbance(env)
-        .sensor(sensor)
-        .run();
+        .sensor(sensor);
+    // Calm air costs nothing (the engine is compiled with `Calm`) instead
+    // of an `Environment` evaluated at every step, with the same bits.
+    let result = if s.disturbance.flies_as_calm() {
+        sim.run()
+    } else {
+        let env = Environment::new(&s.disturbance, s.sim.dt, derive_seed(s.seed, 0));
+        sim.disturbance(env).run()
+    };
     Ok(result?)
 }
 
