@@ -356,20 +356,23 @@ impl FlightMetrics {
         if self.diverged.is_some() {
             return None;
         }
-        let mut worst: Option<f64> = Some(0.0);
-        for c in &self.channels {
-            match &c.metrics {
-                ChannelMetrics::Step { .. } | ChannelMetrics::Regulation { .. } => {
-                    worst = match (worst, c.metrics.settling_time()) {
-                        (Some(w), Some(s)) => Some(w.max(s)),
-                        _ => None,
-                    }
-                }
-                _ => {}
+        longest_settling(self.channels.iter().filter_map(|c| match &c.metrics {
+            ChannelMetrics::Step { .. } | ChannelMetrics::Regulation { .. } => {
+                Some(c.metrics.settling_time())
             }
-        }
-        worst
+            _ => None,
+        }))
     }
+}
+
+/// The longest of the settling times of the channels that count (step and
+/// regulation channels, in channel order), `None` when one of them never
+/// settles, 0 when none counts: the one rule of
+/// [`FlightMetrics::settling_time_max`] and [`super::headline`].
+pub(crate) fn longest_settling(times: impl IntoIterator<Item = Option<f64>>) -> Option<f64> {
+    times
+        .into_iter()
+        .try_fold(0.0, |worst: f64, s| s.map(|s| worst.max(s)))
 }
 
 fn integrals(t: &[f64], target: &[f64], y: &[f64]) -> Result<ErrorIntegrals, String> {

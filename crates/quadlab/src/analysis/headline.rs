@@ -17,8 +17,8 @@
 //! every kind of channel.
 
 use super::flight::{
-    ReferenceFit, Role, SETTLING_THRESHOLD, SuccessBands, effort_integrand, peak_deviation,
-    peak_tilt, saturated_fraction,
+    ReferenceFit, Role, SETTLING_THRESHOLD, SuccessBands, effort_integrand, longest_settling,
+    peak_deviation, peak_tilt, saturated_fraction,
 };
 use super::integral::{iae, trapz};
 use super::peaks::overshoot_peaks;
@@ -168,20 +168,13 @@ struct Judged {
 
 impl Judged {
     /// An unavailable channel.
-    const UNAVAILABLE: Self = Self {
-        figures: ChannelHeadline {
+    fn unavailable() -> Self {
+        Self {
+            figures: ChannelHeadline::default(),
+            met: false,
             settling: None,
-            settling_to_ref: None,
-            reached: None,
-            overshoot: None,
-            peaks: None,
-            peak: None,
-            sse: None,
-            iae: None,
-        },
-        met: false,
-        settling: None,
-    };
+        }
+    }
 }
 
 /// Buffers reused from channel to channel: a state column, its reference
@@ -237,7 +230,7 @@ fn judge(
     let traj = &result.trajectory;
     let is_reference = REFERENCE_CHANNELS.iter().any(|(_, j)| *j == i);
     let target = match (is_reference, traj.reference.last()) {
-        (_, None) => return Judged::UNAVAILABLE,
+        (_, None) => return Judged::unavailable(),
         (true, Some(r)) => r[i],
         (false, Some(_)) => 0.0,
     };
@@ -254,7 +247,7 @@ fn judge(
     let y = std::mem::take(&mut cols.y);
     let judged = figures(cols, &traj.t, &y, role, target, x0, band, reported);
     cols.y = y;
-    judged.unwrap_or(Judged::UNAVAILABLE)
+    judged.unwrap_or(Judged::unavailable())
 }
 
 /// The figures of the samples `y` of a channel of `role` (its reference
@@ -359,18 +352,14 @@ pub fn headline(
     let traj = &result.trajectory;
     let t = &traj.t;
     let mut cols = Columns::default();
-    let (mut success, mut worst) = (true, Some(0.0));
+    let mut success = true;
+    let mut settlings = Vec::with_capacity(12);
     let (mut z, mut psi) = (ChannelHeadline::default(), ChannelHeadline::default());
     for i in 0..12 {
         let reported = i == idx::Z || i == idx::PSI;
         let j = judge(&mut cols, result, i, x0[i], setpoints, bands, reported);
         success &= j.met;
-        if let Some(s) = j.settling {
-            worst = match (worst, s) {
-                (Some(w), Some(s)) => Some(f64::max(w, s)),
-                _ => None,
-            };
-        }
+        settlings.extend(j.settling);
         match i {
             idx::Z => z = j.figures,
             idx::PSI => psi = j.figures,
@@ -384,7 +373,7 @@ pub fn headline(
         success,
         z,
         psi,
-        settling_time_max: worst,
+        settling_time_max: longest_settling(settlings),
         control_effort: trapz(t, &cols.e).unwrap_or(0.0),
         peak_rotor_speed: result.peak_rotor_speed,
         saturated_fraction: saturated_fraction(result),
