@@ -411,6 +411,19 @@ def fmt_t(s):
     return f"{s:.3g} s"
 
 
+def machine_line(mode, load0, load1):
+    """The first line of every report: the mode, the date, the CPU, and the
+    load average before and after the measurements."""
+    name = f"bench/compare.py {mode}".rstrip()
+    return (f"{name}, {datetime.date.today().isoformat()}, {cpu_name()}, "
+            f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} -> {load1[0]:.2f}")
+
+
+def compiler_version(cc, root):
+    """The first line of `cc --version`."""
+    return run([cc, "--version"], root, "cc --version").splitlines()[0]
+
+
 def cpu_name():
     try:
         with open("/proc/cpuinfo") as f:
@@ -480,8 +493,7 @@ def dense_main(args, exe, root):
                          np.max(np.abs(p_ql - p_sp)) / np.max(np.abs(p_sp))))
     load1 = os.getloadavg()
     w = print
-    w(f"bench/compare.py --dense, {datetime.date.today().isoformat()}, {cpu_name()}, "
-      f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} -> {load1[0]:.2f}")
+    w(machine_line("--dense", load0, load1))
     w(f"Python {platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}, "
       f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}; best of "
       f"{args.repeats}, CPU time")
@@ -609,8 +621,7 @@ def main():
     names = ["x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "p", "q", "r"]
     ratio = (lambda s: f"{s / t_ql:.0f}x") if t_ql else (lambda s: "n/a")
     w = print
-    w(f"bench/compare.py, {datetime.date.today().isoformat()}, {cpu_name()}, "
-      f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} -> {load1[0]:.2f}")
+    w(machine_line("", load0, load1))
     w(f"Python {platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}, "
       f"python-control {control.__version__}")
     w("")
@@ -765,9 +776,8 @@ def vs_c(args):
                  for name, (_, _, log) in builds.items()}
 
     w = print
-    cc_version = run([args.cc, "--version"], root, "cc --version").splitlines()[0]
-    w(f"bench/compare.py --vs-c, {datetime.date.today().isoformat()}, {cpu_name()}, "
-      f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} -> {load1[0]:.2f}")
+    cc_version = compiler_version(args.cc, root)
+    w(machine_line("--vs-c", load0, load1))
     w(f"quadlab {exe}; {cc_version}")
     w(f"Flight: {args.scale:g} x paper case 2, z_ref {Z_REF} m, LQR at every step, nonlinear "
       f"(quaternion) plant, {args.duration:g} s at dt = {args.dt:g} s ({steps} RK4 steps), "
@@ -861,9 +871,8 @@ def vs_c_sweep(args):
     d = max(abs(a - b) for a, b in zip(z_ql, z_c))
     n_steps = len(masses) * steps
     w = print
-    cc_version = run([args.cc, "--version"], root, "cc --version").splitlines()[0]
-    w(f"bench/compare.py --vs-c-sweep, {datetime.date.today().isoformat()}, {cpu_name()}, "
-      f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} -> {load1[0]:.2f}")
+    cc_version = compiler_version(args.cc, root)
+    w(machine_line("--vs-c-sweep", load0, load1))
     w(f"quadlab {exe}; {cc_version}; C: cc -O3 -march=native flight.c -lm")
     w(f"Sweep: {len(masses)} flights of paper case 1, DLQR at every step, nonlinear plant, "
       f"10 s at dt = 1 ms, logged at 1 kHz, +-10 % mass ({n_steps:.3g} RK4 steps); "
