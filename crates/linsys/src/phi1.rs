@@ -33,8 +33,7 @@ const MAX_DEGREE: usize = 14;
 /// [`LinalgError::NonFinite`] for non-finite entries or a result that
 /// overflows.
 pub fn expm_phi1(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgError> {
-    let (e, f) = phi_functions(m, Want::Both)?;
-    Ok((e, f))
+    phi_functions(m, Want::Both)
 }
 
 /// `φ₁(M)` alone, the same matrix to the bit as [`expm_phi1`]'s second
