@@ -60,7 +60,7 @@ pub fn to_csv_every(traj: &Trajectory, every: usize) -> Result<Vec<u8>, csv::Err
         .map(|b| {
             let (lo, hi) = (b * block, ((b + 1) * block).min(traj.len()));
             let mut text = Vec::with_capacity((hi - lo).div_ceil(every) * 400 + 400);
-            let mut buf = ryu::Buffer::new();
+            let mut buf = zmij::Buffer::new();
             for k in (lo..hi).filter(|k| k % every == 0 || *k == last) {
                 for (j, v) in row(traj, k).enumerate() {
                     if j > 0 {
@@ -103,22 +103,23 @@ pub fn row(traj: &Trajectory, k: usize) -> impl Iterator<Item = f64> + '_ {
 /// Appends `v` exactly as `v.to_string()` does (Rust's `Display`: the
 /// shortest digits that round-trip, in plain decimal notation, never an
 /// exponent; `-0` for negative zero), several times faster: the digits come
-/// from `ryu` (also shortest round-trip) and are only re-laid out here.
+/// from `zmij` (Schubfach: also shortest round-trip, and the closest of
+/// them; about twice as fast as `ryu`) and are only re-laid out here.
 ///
 /// The two pick different digits only when two shortest candidates are
 /// equally close to `v`, which needs an exact decimal expansion of at most
 /// 18 significant digits; such values (see [`may_tie`]) go through
 /// `to_string`.
-pub fn push_f64(out: &mut Vec<u8>, v: f64, buf: &mut ryu::Buffer) {
+pub fn push_f64(out: &mut Vec<u8>, v: f64, buf: &mut zmij::Buffer) {
     if !v.is_finite() || may_tie(v) {
         out.extend_from_slice(v.to_string().as_bytes());
         return;
     }
-    // ryu writes `[-]d+[.d+][e[-]d+]`.
+    // zmij writes `[-]d+[.d+][e(+|-)d+]`.
     let s = buf.format_finite(v).as_bytes();
     if !s.contains(&b'e') {
-        // Plain notation (ryu's for exponents -5 to 15) is Display's, but
-        // for the `.0` ryu gives an integer: most of a trajectory's values.
+        // Plain notation (zmij's for exponents -5 to 15) is Display's, but
+        // for the `.0` zmij gives an integer: most of a trajectory's values.
         out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
         return;
     }
@@ -190,6 +191,7 @@ fn may_tie(v: f64) -> bool {
 fn parse_exp(s: &[u8]) -> i64 {
     let (neg, s) = match s.split_first() {
         Some((b'-', rest)) => (true, rest),
+        Some((b'+', rest)) => (false, rest),
         _ => (false, s),
     };
     let e = s
@@ -223,7 +225,7 @@ mod tests {
 
     fn formatted(v: f64) -> String {
         let mut out = Vec::new();
-        push_f64(&mut out, v, &mut ryu::Buffer::new());
+        push_f64(&mut out, v, &mut zmij::Buffer::new());
         String::from_utf8(out).unwrap()
     }
 
@@ -271,7 +273,7 @@ mod tests {
             assert_eq!(formatted(big), big.to_string(), "{big:e}");
             let tiny = d * 1e-9;
             assert_eq!(formatted(tiny), tiny.to_string(), "{tiny:e}");
-            // Across the change between ryu's plain and exponent notation
+            // Across the change between zmij's plain and exponent notation
             // (1e-5 and 1e16) and integers of every length.
             let scaled = d * 10f64.powi((state % 26) as i32 - 9);
             assert_eq!(formatted(scaled), scaled.to_string(), "{scaled:e}");
