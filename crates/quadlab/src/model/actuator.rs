@@ -134,11 +134,10 @@ impl Actuator {
     pub fn try_command(&mut self, t: f64, u: &Input, settle: bool) -> Result<bool, String> {
         let next = self.mixer.allocate(u, self.limits);
         // One branch-free pass for the usual case, then name the culprit.
-        let finite = next
-            .applied
-            .iter()
-            .chain(&next.omega)
-            .fold(true, |ok, v| ok & v.is_finite());
+        let mut finite = true;
+        for i in 0..4 {
+            finite &= next.applied[i].is_finite() & next.omega[i].is_finite();
+        }
         if !finite {
             return Err(nonfinite_allocation(&next));
         }

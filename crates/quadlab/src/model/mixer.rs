@@ -96,8 +96,10 @@ impl Mixer {
         match limits {
             None => {
                 let (s, a, b, c) = self.normalized(u);
+                let [s1, s2, s3, s4] = squares(s, a, b, c);
+                let root = |v: f64| v.abs().sqrt().copysign(v);
                 Allocation {
-                    omega: squares(s, a, b, c).map(|v| v.abs().sqrt().copysign(v)),
+                    omega: [root(s1), root(s2), root(s3), root(s4)],
                     applied: *u,
                     clamped: false,
                 }
@@ -162,7 +164,11 @@ where
     T: Copy + Add<Output = T> + Div<f64, Output = T>,
     f64: Mul<T, Output = T>,
 {
-    COEF.map(|k| s / 4.0 + k[0] * a + k[1] * b + k[2] * c)
+    let si = |k: [f64; 3]| s / 4.0 + k[0] * a + k[1] * b + k[2] * c;
+    // Written out rather than `COEF.map(si)`: the flight's hot path holds
+    // no `array::map`, which the inliner once left as calls (see
+    // `plants::quaternion`).
+    [si(COEF[0]), si(COEF[1]), si(COEF[2]), si(COEF[3])]
 }
 
 /// Largest `k ∈ [0, 1]` with `lo ≤ base_i + k·dir_i ≤ hi` for all i, given a

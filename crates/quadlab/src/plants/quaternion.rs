@@ -94,6 +94,20 @@ pub fn euler_from_quaternion(q: [f64; 4]) -> (f64, f64, f64) {
     )
 }
 
+/// The quaternion of a state, `[q0 q1 q2 q3]`, indexed one by one rather
+/// than by `array::map`: once, a change elsewhere in the crate made the
+/// inliner leave those `map`s in the derivative as calls (14 per step, the
+/// flight 1.45× as many instructions).
+#[inline(always)]
+fn quaternion(s: &QuatState) -> [f64; 4] {
+    [
+        s[qidx::QUAT],
+        s[qidx::QUAT + 1],
+        s[qidx::QUAT + 2],
+        s[qidx::QUAT + 3],
+    ]
+}
+
 /// The quaternion rigid body.
 #[derive(Debug, Clone)]
 pub struct QuaternionPlant {
@@ -126,8 +140,7 @@ impl Plant<13> for QuaternionPlant {
 
     #[inline(always)]
     fn view(&self, s: &QuatState) -> StateVec {
-        let q = [0, 1, 2, 3].map(|k| s[qidx::QUAT + k]);
-        let (phi, theta, psi) = euler_from_quaternion(q);
+        let (phi, theta, psi) = euler_from_quaternion(quaternion(s));
         StateVec::from([
             s[qidx::POS],
             s[qidx::POS + 1],
@@ -146,9 +159,9 @@ impl Plant<13> for QuaternionPlant {
 
     #[inline(always)]
     fn derivative(&self, s: &QuatState, u: &Input, omega_r: f64, ext: &External) -> QuatState {
-        let [w, x, y, z] = [0, 1, 2, 3].map(|k| s[qidx::QUAT + k]);
-        let [p, q, r] = [0, 1, 2].map(|k| s[qidx::RATE + k]);
-        let v = [0, 1, 2].map(|k| s[qidx::VEL + k]);
+        let [w, x, y, z] = quaternion(s);
+        let (p, q, r) = (s[qidx::RATE], s[qidx::RATE + 1], s[qidx::RATE + 2]);
+        let v = [s[qidx::VEL], s[qidx::VEL + 1], s[qidx::VEL + 2]];
         let re3 = [
             2.0 * (x * z + w * y),
             2.0 * (y * z - w * x),
@@ -177,9 +190,8 @@ impl Plant<13> for QuaternionPlant {
 
     #[inline(always)]
     fn finish_step(&self, mut s: QuatState) -> QuatState {
-        let n = (0..4)
-            .map(|k| s[qidx::QUAT + k] * s[qidx::QUAT + k])
-            .sum::<f64>();
+        let [w, x, y, z] = quaternion(&s);
+        let n = w * w + x * x + y * y + z * z;
         let inv = 1.0 / n.sqrt();
         for k in 0..4 {
             s[qidx::QUAT + k] *= inv;

@@ -393,6 +393,9 @@ where
     // more than the rest of the bookkeeping).
     let (mut to_update, mut to_log) = (0usize, 0usize);
     let limits = cfg.bounds.limits();
+    // Ideal rotors' output (`Actuator::held_output`), taken once per
+    // control update rather than read back from the actuator every step.
+    let mut held = actuator.held_output();
     while status.completed() && k < steps {
         let t = k as f64 * dt;
         if to_update == 0 {
@@ -410,7 +413,10 @@ where
                 break;
             }
             match actuator.try_command(t, &u, k == 0) {
-                Ok(clamped) => saturated += usize::from(clamped),
+                Ok(clamped) => {
+                    saturated += usize::from(clamped);
+                    held = actuator.held_output();
+                }
                 Err(quantity) => {
                     status = RunStatus::Diverged {
                         time: t,
@@ -443,7 +449,12 @@ where
             traj.push(t, &x, &r, &ua, omega);
         }
         to_log -= 1;
-        let mut f = PlantStep::new(plant, actuator, disturbance.at(t, dt));
+        let mut f = PlantStep {
+            plant,
+            actuator,
+            held,
+            ext: disturbance.at(t, dt),
+        };
         let next_s = plant.finish_step(rk4_step(&mut f, t, &s, dt));
         let next = plant.view(&next_s);
         let t_next = (k + 1) as f64 * dt;
@@ -537,7 +548,10 @@ fn nonfinite_slow(u: &Input, omega: &[f64; 4]) -> Option<String> {
 /// [`nonfinite_slow`] behind a branch-free check for the usual case.
 #[inline(always)]
 pub(super) fn nonfinite_output(u: &Input, omega: &[f64; 4]) -> Option<String> {
-    let finite = u.iter().chain(omega).fold(true, |ok, v| ok & v.is_finite());
+    let mut finite = true;
+    for i in 0..4 {
+        finite &= u[i].is_finite() & omega[i].is_finite();
+    }
     if finite {
         None
     } else {
