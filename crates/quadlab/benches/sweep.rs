@@ -19,6 +19,8 @@ use std::time::{Duration, Instant};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use quadlab::flight::batch::{Engine, fly_batch};
 use quadlab::report::sweep::finish;
+use quadlab::sim::Trajectory;
+use quadlab::sim::batch::LaneLog;
 use quadlab::studies::Silent;
 use quadlab::studies::sweep::flight::{FlightKey, drawn_scenario};
 use quadlab::studies::sweep::row::FlightStatus;
@@ -151,11 +153,16 @@ fn sweep(c: &mut Criterion) {
     g.sample_size(10);
     g.throughput(Throughput::Elements(64));
     for &engine in &engines {
-        let mut logs = Vec::new();
+        let mut logs: Vec<Trajectory> = Vec::new();
         g.bench_function(engine.name(), |b| {
             b.iter(|| {
-                let flown = fly_batch(&scenarios, &nominal, engine, &mut logs);
-                logs.extend(flown.into_iter().map(|r| r.expect("flies").trajectory));
+                let mut log_for = |_| LaneLog::Trajectory(logs.pop().unwrap_or_default());
+                let flown = fly_batch(&scenarios, &nominal, engine, &mut log_for);
+                logs.extend(
+                    flown
+                        .into_iter()
+                        .map(|r| r.expect("flies").result.trajectory),
+                );
             })
         });
     }

@@ -297,9 +297,12 @@ pub struct FlightMetrics {
 /// The angle between body z and the vertical (rad), `acos(cos φ cos θ)`:
 /// the third entry of `R e3` is `cos φ cos θ` for ZYX Euler angles.
 pub fn tilt(x: &StateVec) -> f64 {
-    (x[idx::PHI].cos() * x[idx::THETA].cos())
-        .clamp(-1.0, 1.0)
-        .acos()
+    tilt_of(x[idx::PHI], x[idx::THETA])
+}
+
+/// [`tilt`] of roll `phi` and pitch `theta`.
+fn tilt_of(phi: f64, theta: f64) -> f64 {
+    (phi.cos() * theta.cos()).clamp(-1.0, 1.0).acos()
 }
 
 /// The largest [`tilt`] over the states `xs` (0 for none): exactly
@@ -319,9 +322,14 @@ pub fn tilt(x: &StateVec) -> f64 {
 /// that starts at `+0`). Every other sample, and every one with a larger
 /// angle, is evaluated by [`tilt`] itself.
 pub fn peak_tilt(xs: &[StateVec]) -> f64 {
+    peak_tilt_of(xs.iter().map(|x| (x[idx::PHI], x[idx::THETA])))
+}
+
+/// [`peak_tilt`] of the samples' `(φ, θ)` pairs (a log kept as columns
+/// gives them without the rest of the state).
+pub fn peak_tilt_of(angles: impl Iterator<Item = (f64, f64)> + Clone) -> f64 {
     const DELTA: f64 = 1e-12;
-    let bounds = |x: &StateVec| {
-        let (a, b) = (x[idx::PHI], x[idx::THETA]);
+    let bounds = |(a, b): (f64, f64)| {
         if a.abs() > 1.0 || b.abs() > 1.0 {
             return None;
         }
@@ -329,14 +337,14 @@ pub fn peak_tilt(xs: &[StateVec]) -> f64 {
         let hi = |v: f64| lo(v) + v * v * v * v / 24.0;
         Some((lo(a) * lo(b) - DELTA, hi(a) * hi(b) + DELTA))
     };
-    let upper = xs
-        .iter()
+    let upper = angles
+        .clone()
         .filter_map(|x| bounds(x).map(|(_, u)| u))
         .fold(f64::INFINITY, f64::min);
-    xs.iter()
-        .filter(|x| !(x[idx::PHI] == 0.0 && x[idx::THETA] == 0.0))
-        .filter(|x| bounds(x).is_none_or(|(l, _)| l <= upper))
-        .map(tilt)
+    angles
+        .filter(|&(a, b)| !(a == 0.0 && b == 0.0))
+        .filter(|&x| bounds(x).is_none_or(|(l, _)| l <= upper))
+        .map(|(a, b)| tilt_of(a, b))
         .fold(0.0, f64::max)
 }
 

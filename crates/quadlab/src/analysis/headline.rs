@@ -18,16 +18,15 @@
 
 use super::flight::{
     ReferenceFit, Role, SETTLING_THRESHOLD, SuccessBands, effort_integrand, longest_settling,
-    peak_deviation, peak_tilt, saturated_fraction,
+    peak_deviation, peak_tilt, peak_tilt_of, saturated_fraction,
 };
 use super::integral::{iae, trapz};
 use super::peaks::overshoot_peaks;
 use super::step::{StepInfoOptions, regulation_info, step_info};
-use crate::model::Demand;
-use crate::model::StateVec;
 use crate::model::state::idx;
+use crate::model::{Demand, Input, StateVec};
 use crate::sim::reference::REFERENCE_CHANNELS;
-use crate::sim::{Setpoints, SimResult};
+use crate::sim::{ColumnLog, Setpoints, SimResult, Trajectory};
 
 #[cfg(test)]
 use super::flight::{ChannelMetrics, FlightMetrics};
@@ -177,8 +176,93 @@ impl Judged {
     }
 }
 
-/// Buffers reused from channel to channel: a state column, its reference
-/// column and the error `r − y`.
+/// What the headline figures read of a flight's log: the time, a state's
+/// column, a reference channel's reference column, the applied wrench and
+/// the tilt angles. A [`Trajectory`] gathers its columns out of its rows;
+/// a [`ColumnLog`] lends them as they are. Both hold the same values of a
+/// flight, so the figures have the same bits from either.
+pub trait HeadlineLog {
+    /// Time of each sample.
+    fn time(&self) -> &[f64];
+    /// State `i` of each sample (gathered into `buf` if need be).
+    fn state<'a>(&'a self, i: usize, buf: &'a mut Vec<f64>) -> &'a [f64];
+    /// The reference of state `i`, one of
+    /// [`REFERENCE_CHANNELS`] (gathered into `buf` if need be).
+    fn reference<'a>(&'a self, i: usize, buf: &'a mut Vec<f64>) -> &'a [f64];
+    /// The applied wrench of each sample.
+    fn wrench(&self) -> &[Input];
+    /// [`peak_tilt`] of the logged states.
+    fn peak_tilt(&self) -> f64;
+}
+
+impl HeadlineLog for Trajectory {
+    fn time(&self) -> &[f64] {
+        &self.t
+    }
+
+    fn state<'a>(&'a self, i: usize, buf: &'a mut Vec<f64>) -> &'a [f64] {
+        buf.clear();
+        buf.extend(self.x.iter().map(|x| x[i]));
+        buf
+    }
+
+    fn reference<'a>(&'a self, i: usize, buf: &'a mut Vec<f64>) -> &'a [f64] {
+        buf.clear();
+        buf.extend(self.reference.iter().map(|r| r[i]));
+        buf
+    }
+
+    fn wrench(&self) -> &[Input] {
+        &self.u
+    }
+
+    fn peak_tilt(&self) -> f64 {
+        peak_tilt(&self.x)
+    }
+}
+
+impl HeadlineLog for ColumnLog {
+    fn time(&self) -> &[f64] {
+        ColumnLog::time(self)
+    }
+
+    /// A state [`headline_states`] did not keep has no samples (and so
+    /// makes its figures unavailable): keep what it asks.
+    fn state<'a>(&'a self, i: usize, _buf: &'a mut Vec<f64>) -> &'a [f64] {
+        ColumnLog::state(self, i).unwrap_or_default()
+    }
+
+    fn reference<'a>(&'a self, i: usize, _buf: &'a mut Vec<f64>) -> &'a [f64] {
+        self.reference_of(i).unwrap_or_default()
+    }
+
+    fn wrench(&self) -> &[Input] {
+        ColumnLog::wrench(self)
+    }
+
+    fn peak_tilt(&self) -> f64 {
+        let phi = ColumnLog::state(self, idx::PHI).unwrap_or_default();
+        let theta = ColumnLog::state(self, idx::THETA).unwrap_or_default();
+        peak_tilt_of(phi.iter().zip(theta).map(|(a, b)| (*a, *b)))
+    }
+}
+
+/// The states whose samples [`headline_from`] reads of a flight from `x0`
+/// tracking `setpoints`, what a [`ColumnLog`] for it must keep
+/// ([`ColumnLog::keep_states`]): the reference channels (whose role
+/// depends on the logged reference), z and ψ (reported), φ and θ (the
+/// tilt), and every other channel that is not quiet (it starts off its
+/// target of zero, or has a profile), as [`judge`] decides.
+pub fn headline_states(x0: &StateVec, setpoints: &Setpoints) -> [bool; 12] {
+    std::array::from_fn(|i| {
+        let is_reference = REFERENCE_CHANNELS.iter().any(|(_, j)| *j == i);
+        let role = Role::of(0.0, x0[i], setpoints.profile(i).is_some());
+        is_reference || [idx::Z, idx::PSI, idx::PHI, idx::THETA].contains(&i) || role != Role::Quiet
+    })
+}
+
+/// Buffers reused from channel to channel: a state column and its
+/// reference column when the log gathers them, and the error `r − y`.
 #[derive(Default)]
 struct Columns {
     y: Vec<f64>,
@@ -186,53 +270,54 @@ struct Columns {
     e: Vec<f64>,
 }
 
-impl Columns {
-    /// Fills `y` with state `i` of `traj` and `r` with its reference (zeros
-    /// for a channel without one, as [`flight_metrics`] takes them).
-    fn load(&mut self, traj: &crate::sim::Trajectory, i: usize, reference: bool) {
-        self.y.clear();
-        self.y.extend(traj.x.iter().map(|x| x[i]));
-        self.r.clear();
-        if reference {
-            self.r.extend(traj.reference.iter().map(|r| r[i]));
-        } else {
-            self.r.resize(traj.len(), 0.0);
-        }
+/// IAE of `r − y` (`r` zero for a channel without a reference, as
+/// [`flight_metrics`] takes it) when `wanted`, else only whether it exists
+/// (`e` finite, [`iae`]'s own check on top of the time checks every figure
+/// makes); `Err` when it does not.
+fn iae_of(
+    e: &mut Vec<f64>,
+    t: &[f64],
+    y: &[f64],
+    r: Option<&[f64]>,
+    wanted: bool,
+) -> Result<Option<f64>, ()> {
+    // The two cases written out, so each is one plain loop over slices.
+    if !wanted {
+        let finite = match r {
+            Some(r) => r.iter().zip(y).all(|(r, v)| (r - v).is_finite()),
+            None => y.iter().all(|v| (0.0 - v).is_finite()),
+        };
+        return if finite { Ok(None) } else { Err(()) };
     }
-
-    /// IAE of `r − y` when `wanted`, else only whether it exists (`e`
-    /// finite, [`iae`]'s own check on top of the time checks every figure
-    /// makes); `Err` when it does not.
-    fn iae_of(&mut self, t: &[f64], y: &[f64], wanted: bool) -> Result<Option<f64>, ()> {
-        if !wanted {
-            let finite = self.r.iter().zip(y).all(|(r, v)| (r - v).is_finite());
-            return if finite { Ok(None) } else { Err(()) };
-        }
-        self.e.clear();
-        self.e.extend(self.r.iter().zip(y).map(|(r, v)| r - v));
-        iae(t, &self.e).map(Some).map_err(|_| ())
+    e.clear();
+    match r {
+        Some(r) => e.extend(r.iter().zip(y).map(|(r, v)| r - v)),
+        None => e.extend(y.iter().map(|v| 0.0 - v)),
     }
+    iae(t, e).map(Some).map_err(|_| ())
 }
 
-/// Channel `i` of a flight from `x0` (`reported`: its figures go into the
-/// row, so they are all computed; otherwise only what success and the
-/// longest settling time need, and the checks that can make it
-/// unavailable).
-fn judge(
+/// Channel `i` of a flight from `x0` logged in `log` (`reported`: its
+/// figures go into the row, so they are all computed; otherwise only what
+/// success and the longest settling time need, and the checks that can
+/// make it unavailable).
+#[allow(clippy::too_many_arguments)]
+fn judge<G: HeadlineLog + ?Sized>(
     cols: &mut Columns,
-    result: &SimResult,
+    log: &G,
     i: usize,
     x0: f64,
     setpoints: &Setpoints,
     bands: &SuccessBands,
     reported: bool,
 ) -> Judged {
-    let traj = &result.trajectory;
+    let t = log.time();
     let is_reference = REFERENCE_CHANNELS.iter().any(|(_, j)| *j == i);
-    let target = match (is_reference, traj.reference.last()) {
-        (_, None) => return Judged::unavailable(),
-        (true, Some(r)) => r[i],
-        (false, Some(_)) => 0.0,
+    let r = is_reference.then(|| log.reference(i, &mut cols.r));
+    let target = match (r, t.is_empty()) {
+        (_, true) => return Judged::unavailable(),
+        (Some(r), false) => r[r.len() - 1],
+        (None, false) => 0.0,
     };
     let role = Role::of(target, x0, setpoints.profile(i).is_some());
     if role == Role::Quiet && !reported {
@@ -242,22 +327,27 @@ fn judge(
             settling: None,
         };
     }
-    cols.load(traj, i, is_reference);
+    let y = log.state(i, &mut cols.y);
     let band = bands.band(i, if role == Role::Step { target - x0 } else { 0.0 });
-    let y = std::mem::take(&mut cols.y);
-    let judged = figures(cols, &traj.t, &y, role, target, x0, band, reported);
-    cols.y = y;
+    let series = Series { t, y, r };
+    let judged = figures(&mut cols.e, series, role, target, x0, band, reported);
     judged.unwrap_or(Judged::unavailable())
 }
 
-/// The figures of the samples `y` of a channel of `role` (its reference
-/// column in `cols`; `band`: its reference band), `Err` where
-/// [`flight_metrics`] finds it unavailable.
-#[allow(clippy::too_many_arguments)]
+/// One channel's samples: time, state and reference (`None`: zero).
+#[derive(Clone, Copy)]
+struct Series<'a> {
+    t: &'a [f64],
+    y: &'a [f64],
+    r: Option<&'a [f64]>,
+}
+
+/// The figures of the samples of a channel of `role` (`band`: its
+/// reference band; `e`: a buffer), `Err` where [`flight_metrics`] finds it
+/// unavailable.
 fn figures(
-    cols: &mut Columns,
-    t: &[f64],
-    y: &[f64],
+    e: &mut Vec<f64>,
+    Series { t, y, r }: Series<'_>,
     role: Role,
     target: f64,
     x0: f64,
@@ -275,7 +365,7 @@ fn figures(
             let own_band = SETTLING_THRESHOLD * (info.steady_state - x0).abs();
             let peaks = overshoot_peaks(t, y, info.steady_state, own_band).map_err(|_| ())?;
             let fit = ReferenceFit::new(t, y, target, band).map_err(|_| ())?;
-            let iae = cols.iae_of(t, y, reported)?;
+            let iae = iae_of(e, t, y, r, reported)?;
             Ok(Judged {
                 figures: ChannelHeadline {
                     settling: info.settling_time,
@@ -294,7 +384,7 @@ fn figures(
         Role::Hold => {
             let peak = reported.then(|| peak_deviation(y, target).1);
             let fit = ReferenceFit::new(t, y, target, band).map_err(|_| ())?;
-            let iae = cols.iae_of(t, y, reported)?;
+            let iae = iae_of(e, t, y, r, reported)?;
             Ok(Judged {
                 figures: ChannelHeadline {
                     settling_to_ref: fit.settling_time,
@@ -312,7 +402,7 @@ fn figures(
             let info = regulation_info(t, y, target, SETTLING_THRESHOLD).map_err(|_| ())?;
             let band = SETTLING_THRESHOLD * (x0 - target).abs();
             let peaks = overshoot_peaks(t, y, target, band).map_err(|_| ())?;
-            let iae = cols.iae_of(t, y, reported)?;
+            let iae = iae_of(e, t, y, r, reported)?;
             Ok(Judged {
                 figures: ChannelHeadline {
                     settling: info.settling_time,
@@ -349,15 +439,33 @@ pub fn headline(
     bands: &SuccessBands,
     hover_thrust: f64,
 ) -> Headline {
-    let traj = &result.trajectory;
-    let t = &traj.t;
+    headline_from(
+        &result.trajectory,
+        result,
+        x0,
+        setpoints,
+        bands,
+        hover_thrust,
+    )
+}
+
+/// [`headline`] of `result` with its samples read from `log` (its
+/// trajectory, or the [`ColumnLog`] it was logged into instead).
+pub fn headline_from<G: HeadlineLog + ?Sized>(
+    log: &G,
+    result: &SimResult,
+    x0: &StateVec,
+    setpoints: &Setpoints,
+    bands: &SuccessBands,
+    hover_thrust: f64,
+) -> Headline {
     let mut cols = Columns::default();
     let mut success = true;
     let mut settlings = Vec::with_capacity(12);
     let (mut z, mut psi) = (ChannelHeadline::default(), ChannelHeadline::default());
     for i in 0..12 {
         let reported = i == idx::Z || i == idx::PSI;
-        let j = judge(&mut cols, result, i, x0[i], setpoints, bands, reported);
+        let j = judge(&mut cols, log, i, x0[i], setpoints, bands, reported);
         success &= j.met;
         settlings.extend(j.settling);
         match i {
@@ -367,17 +475,20 @@ pub fn headline(
         }
     }
     cols.e.clear();
-    cols.e
-        .extend(traj.u.iter().map(|u| effort_integrand(u, hover_thrust)));
+    cols.e.extend(
+        log.wrench()
+            .iter()
+            .map(|u| effort_integrand(u, hover_thrust)),
+    );
     Headline {
         success,
         z,
         psi,
         settling_time_max: longest_settling(settlings),
-        control_effort: trapz(t, &cols.e).unwrap_or(0.0),
+        control_effort: trapz(log.time(), &cols.e).unwrap_or(0.0),
         peak_rotor_speed: result.peak_rotor_speed,
         saturated_fraction: saturated_fraction(result),
-        peak_tilt_deg: peak_tilt(&traj.x).to_degrees(),
+        peak_tilt_deg: log.peak_tilt().to_degrees(),
         demand: result.demand,
     }
 }
@@ -388,7 +499,7 @@ mod tests {
     use crate::analysis::flight_metrics;
     use crate::model::Input;
     use crate::sim::reference::RefChannel;
-    use crate::sim::{ChannelProfile, RunStatus, Trajectory};
+    use crate::sim::{ChannelProfile, RunStatus};
 
     /// Bits of every figure, so that `-0.0` against `0.0` and NaN count.
     fn bits(h: &Headline) -> Vec<Option<u64>> {
@@ -442,11 +553,30 @@ mod tests {
         }
     }
 
-    fn check(f: impl Fn(usize, f64) -> f64, sp: &Setpoints, x0: &StateVec, bands: &SuccessBands) {
-        let r = flight(f, sp);
-        let full = Headline::of(&flight_metrics(&r, x0, sp, bands, 9.81));
-        let lean = headline(&r, x0, sp, bands, 9.81);
+    /// The columns a batched lane logs of `traj`'s samples, for a flight
+    /// from `x0` tracking `sp`.
+    fn columns(traj: &Trajectory, x0: &StateVec, sp: &Setpoints) -> ColumnLog {
+        let mut log = ColumnLog::default();
+        log.keep_states(headline_states(x0, sp));
+        log.clear_for(traj.len());
+        for k in 0..traj.len() {
+            log.push(traj.t[k], &traj.x[k], &traj.reference[k], &traj.u[k]);
+        }
+        log
+    }
+
+    /// The headline of `r`'s trajectory and of its columns have the bits
+    /// of the full metrics.
+    fn same_bits(r: &SimResult, x0: &StateVec, sp: &Setpoints, bands: &SuccessBands) {
+        let full = Headline::of(&flight_metrics(r, x0, sp, bands, 9.81));
+        let lean = headline(r, x0, sp, bands, 9.81);
         assert_eq!(bits(&lean), bits(&full), "{lean:?}\n{full:?}");
+        let cols = headline_from(&columns(&r.trajectory, x0, sp), r, x0, sp, bands, 9.81);
+        assert_eq!(bits(&cols), bits(&full), "{cols:?}\n{full:?}");
+    }
+
+    fn check(f: impl Fn(usize, f64) -> f64, sp: &Setpoints, x0: &StateVec, bands: &SuccessBands) {
+        same_bits(&flight(f, sp), x0, sp, bands);
     }
 
     /// Every role: z steps (underdamped: peaks), ψ steps and never settles,
@@ -509,7 +639,10 @@ mod tests {
         log.reference.truncate(1);
         log.u.truncate(1);
         log.omega.truncate(1);
-        let full = Headline::of(&flight_metrics(&one, &x0, &sp, &bands, 9.81));
-        assert_eq!(bits(&headline(&one, &x0, &sp, &bands, 9.81)), bits(&full));
+        same_bits(&one, &x0, &sp, &bands);
+        // No sample at all: every channel unavailable, from either log.
+        let mut none = flight(shape, &sp);
+        none.trajectory = Trajectory::default();
+        same_bits(&none, &x0, &sp, &bands);
     }
 }

@@ -24,8 +24,8 @@ use crate::model::{Actuator, QuadParams, StateVec};
 use crate::plants::{LinearLanes, PlantKind, QuaternionLanes};
 use crate::scenario::Scenario;
 use crate::sensors::NoisySensor;
-use crate::sim::batch::{Lane, LaneController, simulate_lanes};
-use crate::sim::{PerfectSensor, Sensor, SimResult, Trajectory};
+use crate::sim::batch::{Lane, LaneController, LaneLog, LaneRun, simulate_lanes};
+use crate::sim::{ColumnLog, PerfectSensor, Sensor};
 
 /// Which engine flies a batch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -163,15 +163,25 @@ impl<const L: usize> LaneController<L> for Mismatch<'_, L> {
 
 /// Flies each of `scenarios` with its controller designed on `nominal`,
 /// batched by `engine` where it applies; results in the order of
-/// `scenarios`, each as [`run_with_design`] returns it. `logs` is a pool
-/// of trajectories to reuse (taken from and handed back by the caller).
+/// `scenarios`, each as [`run_with_design`] returns it. A batched flight
+/// fills the log `log_for(i)` gives for scenario `i` (a full trajectory,
+/// or only the headline's columns; pass one with memory to reuse); a
+/// flight the scalar engine flies logs its full trajectory.
 pub fn fly_batch(
     scenarios: &[Scenario],
     nominal: &QuadParams,
     engine: Engine,
-    logs: &mut Vec<Trajectory>,
-) -> Vec<Result<SimResult, RunError>> {
-    let mut out: Vec<Option<Result<SimResult, RunError>>> = vec![None; scenarios.len()];
+    log_for: &mut dyn FnMut(usize) -> LaneLog,
+) -> Vec<Result<LaneRun, RunError>> {
+    let scalar = |s: &Scenario| {
+        run_with_design(s, nominal).map(|result| LaneRun {
+            result,
+            columns: None,
+        })
+    };
+    let mut out: Vec<Option<Result<LaneRun, RunError>>> = std::iter::repeat_with(|| None)
+        .take(scenarios.len())
+        .collect();
     let lanes = engine.lanes();
     // Classes of scenarios that can share a batch, in order of appearance.
     let mut classes: Vec<Vec<usize>> = Vec::new();
@@ -184,7 +194,7 @@ pub fn fly_batch(
             && checked.is_ok()
             && matches!(s.plant, PlantKind::Nonlinear | PlantKind::Linear);
         if !batchable {
-            out[i] = Some(run_with_design(s, nominal));
+            out[i] = Some(scalar(s));
             continue;
         }
         match classes.iter_mut().find(|c| same_batch(&scenarios[c[0]], s)) {
@@ -194,6 +204,7 @@ pub fn fly_batch(
     }
     for chunk in classes.iter().flat_map(|c| c.chunks(lanes)) {
         let group: Vec<&Scenario> = chunk.iter().map(|&i| &scenarios[i]).collect();
+        let logs: Vec<LaneLog> = chunk.iter().map(|&i| log_for(i)).collect();
         match fly_lanes(engine, &group, nominal, logs) {
             Some(Ok(results)) => {
                 for (&i, r) in chunk.iter().zip(results) {
@@ -207,7 +218,7 @@ pub fn fly_batch(
             }
             None => {
                 for &i in chunk {
-                    out[i] = Some(run_with_design(&scenarios[i], nominal));
+                    out[i] = Some(scalar(&scenarios[i]));
                 }
             }
         }
@@ -217,17 +228,17 @@ pub fn fly_batch(
         .collect()
 }
 
-/// One batch of at most `engine.lanes()` compatible scenarios on `engine`
-/// (unused lanes hold a copy of the last flight, stopped before the first
-/// step, and are dropped); `None`
+/// One batch of at most `engine.lanes()` compatible scenarios on `engine`,
+/// each filling its log of `logs` (unused lanes hold a copy of the last
+/// flight, stopped before the first step, and are dropped); `None`
 /// when the batched engine does not apply after all (a linear plant whose
 /// lanes' zeros differ).
 fn fly_lanes(
     engine: Engine,
     group: &[&Scenario],
     nominal: &QuadParams,
-    logs: &mut Vec<Trajectory>,
-) -> Option<Result<Vec<SimResult>, RunError>> {
+    logs: Vec<LaneLog>,
+) -> Option<Result<Vec<LaneRun>, RunError>> {
     match engine {
         // SAFETY: `fly_batch` batches only when `engine.available()`,
         // i.e. the CPU has the instruction set these functions are
@@ -246,8 +257,8 @@ fn fly_lanes(
 unsafe fn fly_avx512(
     group: &[&Scenario],
     nominal: &QuadParams,
-    logs: &mut Vec<Trajectory>,
-) -> Option<Result<Vec<SimResult>, RunError>> {
+    logs: Vec<LaneLog>,
+) -> Option<Result<Vec<LaneRun>, RunError>> {
     fly_group::<8>(group, nominal, logs)
 }
 
@@ -257,8 +268,8 @@ unsafe fn fly_avx512(
 unsafe fn fly_avx2(
     group: &[&Scenario],
     nominal: &QuadParams,
-    logs: &mut Vec<Trajectory>,
-) -> Option<Result<Vec<SimResult>, RunError>> {
+    logs: Vec<LaneLog>,
+) -> Option<Result<Vec<LaneRun>, RunError>> {
     fly_group::<4>(group, nominal, logs)
 }
 
@@ -268,8 +279,8 @@ unsafe fn fly_avx2(
 fn fly_group<const L: usize>(
     group: &[&Scenario],
     nominal: &QuadParams,
-    logs: &mut Vec<Trajectory>,
-) -> Option<Result<Vec<SimResult>, RunError>> {
+    logs: Vec<LaneLog>,
+) -> Option<Result<Vec<LaneRun>, RunError>> {
     let n = group.len();
     let lane_of = |l: usize| group[l.min(n - 1)];
     let first = group[0];
@@ -295,6 +306,7 @@ fn fly_group<const L: usize>(
         inner: &mut inner,
         scale: std::array::from_fn(scale),
     };
+    let mut logs = logs.into_iter();
     let lanes: [Lane<LaneSensor, Environment>; L] = std::array::from_fn(|l| {
         let s = lane_of(l);
         let sensor = if s.sensor.is_perfect() {
@@ -313,7 +325,9 @@ fn fly_group<const L: usize>(
             disturbance: (!s.disturbance.flies_as_calm())
                 .then(|| Environment::new(&s.disturbance, s.sim.dt, derive_seed(s.seed, 0))),
             x0: s.x0,
-            log: logs.pop().unwrap_or_default(),
+            log: logs
+                .next()
+                .unwrap_or_else(|| LaneLog::Columns(ColumnLog::default())),
             used: l < n,
         }
     });
@@ -330,15 +344,9 @@ fn fly_group<const L: usize>(
             Some(plant) => {
                 simulate_lanes(&plant, &mut controller, &first.reference, lanes, &first.sim)
             }
-            None => {
-                logs.extend(lanes.into_iter().map(|l| l.log));
-                return None;
-            }
+            None => return None,
         },
-        PlantKind::NonlinearEuler => {
-            logs.extend(lanes.into_iter().map(|l| l.log));
-            return None;
-        }
+        PlantKind::NonlinearEuler => return None,
     };
     Some(
         flown

@@ -21,6 +21,7 @@
 //! it keeps its last valid state, the others fly on, and the batch ends
 //! when the time is up or every lane has stopped.
 
+use super::columns::ColumnLog;
 use super::controller::Controller;
 use super::disturbance::Disturbance;
 use super::engine::{SimConfig, SimError, SimResult, divergence, nonfinite_output};
@@ -123,6 +124,60 @@ impl<const L: usize> LaneController<L> for PerLane<L> {
     }
 }
 
+/// What a lane records of its flight: the full trajectory, or only the
+/// columns its headline figures read (a flight whose trajectory is not
+/// kept; see [`ColumnLog`]).
+///
+/// The variants differ in size (17 column headers against 5); a log is held
+/// once per lane and written every sample, so it is not boxed.
+#[derive(Debug)]
+#[allow(clippy::large_enum_variant)]
+pub enum LaneLog {
+    /// Every sample, as [`Trajectory`]; returned in the result.
+    Trajectory(Trajectory),
+    /// The headline's columns; returned beside the result (whose
+    /// trajectory is then empty).
+    Columns(ColumnLog),
+}
+
+impl LaneLog {
+    /// Empties the log for a run of at most `n` samples, keeping its memory.
+    fn clear_for(&mut self, n: usize) {
+        match self {
+            Self::Trajectory(log) => log.clear_for(n),
+            Self::Columns(log) => log.clear_for(n),
+        }
+    }
+
+    /// Appends one sample.
+    #[inline(always)]
+    fn push(&mut self, t: f64, x: &StateVec, r: &StateVec, u: &Input, omega: [f64; 4]) {
+        match self {
+            Self::Trajectory(log) => log.push(t, x, r, u, omega),
+            Self::Columns(log) => log.push(t, x, r, u),
+        }
+    }
+
+    /// The time of the last sample.
+    fn last_t(&self) -> Option<f64> {
+        match self {
+            Self::Trajectory(log) => log.t.last().copied(),
+            Self::Columns(log) => log.time().last().copied(),
+        }
+    }
+}
+
+/// A lane's run: its result, and its columns when it logged
+/// [`LaneLog::Columns`] (the result's trajectory is then empty).
+#[derive(Debug)]
+pub struct LaneRun {
+    /// What the scalar engine returns for the flight (but the trajectory,
+    /// when the lane logged columns).
+    pub result: SimResult,
+    /// The headline's columns of the flight, if it logged them.
+    pub columns: Option<ColumnLog>,
+}
+
 /// What each lane of a batch brings besides the plant and controller: its
 /// actuator, sensor, disturbance, initial state and the log to fill
 /// (emptied first; pass one with room for the run to reuse its memory).
@@ -137,7 +192,7 @@ pub struct Lane<S, D> {
     /// Initial 12-state.
     pub x0: StateVec,
     /// The log to fill.
-    pub log: Trajectory,
+    pub log: LaneLog,
     /// Whether the lane flies: a lane that fills a partial batch is
     /// stopped before the first step (it costs none of the per-lane work;
     /// its result is not a flight, to be dropped).
@@ -168,7 +223,7 @@ impl Record {
 /// Flies `L` flights of `plant` in lockstep under `controller`, each lane
 /// with its own [`Lane`] parts, all tracking `reference` with timing `cfg`.
 /// Returns each lane's result, the same as [`super::Simulation::run`] of
-/// that flight alone.
+/// that flight alone (with its log as the lane asked for it).
 ///
 /// Inlined into its caller, so that the vector width is the one the caller
 /// is compiled for (e.g. a function with `#[target_feature(enable =
@@ -183,7 +238,7 @@ pub fn simulate_lanes<const N: usize, const L: usize, P, C, R, S, D>(
     reference: &R,
     lanes: [Lane<S, D>; L],
     cfg: &SimConfig,
-) -> Result<[SimResult; L], SimError>
+) -> Result<[LaneRun; L], SimError>
 where
     P: LanePlant<N, L>,
     C: LaneController<L> + ?Sized,
@@ -396,8 +451,9 @@ where
         if r.stale {
             r.x = plant.lane(l).view(&lane_of(&s, l).into());
         }
-        let mut log = std::mem::take(&mut lanes[l].log);
-        if log.t.last().is_none_or(|&tl| tl < r.last_t) {
+        let placeholder = LaneLog::Trajectory(Trajectory::default());
+        let mut log = std::mem::replace(&mut lanes[l].log, placeholder);
+        if log.last_t().is_none_or(|tl| tl < r.last_t) {
             let (ua, omega) = output(&ideal, &lanes[l].actuator, l, r.last_t);
             if nonfinite_output(&ua, &omega).is_none() {
                 log.push(r.last_t, &r.x, &r.r, &ua, omega);
@@ -407,16 +463,21 @@ where
             r.peak = rotors.peak_rotor_speed(l);
             r.demand = rotors.demand(l);
         }
-        SimResult {
+        let (trajectory, columns) = match log {
+            LaneLog::Trajectory(log) => (log, None),
+            LaneLog::Columns(log) => (Trajectory::default(), Some(log)),
+        };
+        let result = SimResult {
             status: r.status.clone(),
-            trajectory: log,
+            trajectory,
             final_state: r.x,
             final_time: r.last_t,
             control_updates: r.updates,
             saturated_updates: r.saturated,
             peak_rotor_speed: r.peak,
             demand: r.demand,
-        }
+        };
+        LaneRun { result, columns }
     }))
 }
 

@@ -6,6 +6,7 @@
 //! `sensors/`, `disturbances/`.
 
 pub mod batch;
+pub mod columns;
 pub mod controller;
 pub mod disturbance;
 pub mod engine;
@@ -16,6 +17,7 @@ pub mod rk4;
 pub mod sensor;
 pub mod status;
 
+pub use columns::ColumnLog;
 pub use controller::Controller;
 pub use disturbance::{Calm, Disturbance};
 pub use engine::{Bounds, PlantStep, SimConfig, SimError, SimResult, Simulation};

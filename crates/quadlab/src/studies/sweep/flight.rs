@@ -3,11 +3,13 @@
 use super::config::SweepConfig;
 use super::dist::{STREAMS_PER_SAMPLE, perturbed, values};
 use super::row::{FlightRow, FlightStatus, N_METRICS, metric_values};
+use crate::analysis::headline::headline_states;
 use crate::flight::batch::{Engine, fly_batch};
 use crate::flight::{RunError, derive_seed, run_with_design};
 use crate::scenario::Scenario;
+use crate::sim::batch::{LaneLog, LaneRun};
 use crate::sim::log::{SAMPLE_BYTES, log_samples};
-use crate::sim::{RunStatus, SimResult, Trajectory};
+use crate::sim::{ColumnLog, RunStatus, Trajectory};
 
 /// Most samples the log of a flight whose trajectory is not kept holds
 /// (about 53 MB): its metrics need no more than that.
@@ -78,33 +80,52 @@ pub struct Flown {
 /// plant on the drawn ones. Metrics use the true (drawn) hover thrust.
 pub fn fly(cfg: &SweepConfig, key: FlightKey, keep: bool) -> Flown {
     let (s, row) = prepare(cfg, key, keep);
-    let result = run_with_design(&s, &cfg.scenario.design_params);
+    let result = run_with_design(&s, &cfg.scenario.design_params).map(|result| LaneRun {
+        result,
+        columns: None,
+    });
     flown(&s, row, result, keep).0
 }
 
 /// Flies `keys` (those with a sample below `kept` keep their trajectory)
 /// by `engine`, batched where it applies: each the [`Flown`] that [`fly`]
-/// gives it, in the order of `keys`. The logs of flights not kept go back
-/// to `logs` for the next call, up to one batch of them (so the pool's
-/// memory is that of one batch, whatever the number of flights).
+/// gives it, in the order of `keys`. A batched flight whose trajectory is
+/// not kept logs only the columns of its headline figures ([`ColumnLog`]:
+/// the same figures, a smaller log read without gathers); those logs go
+/// back to `logs` for the next call, up to one batch of them (so the
+/// pool's memory is that of one batch, whatever the number of flights).
 pub fn fly_keys(
     cfg: &SweepConfig,
     keys: &[FlightKey],
     kept: u64,
     engine: Engine,
-    logs: &mut Vec<Trajectory>,
+    logs: &mut Vec<ColumnLog>,
 ) -> Vec<Flown> {
     let (scenarios, rows): (Vec<Scenario>, Vec<FlightRow>) = keys
         .iter()
         .map(|k| prepare(cfg, *k, k.sample < kept))
         .unzip();
-    let results = fly_batch(&scenarios, &cfg.scenario.design_params, engine, logs);
+    let mut log_for = |i: usize| {
+        if keys[i].sample < kept {
+            LaneLog::Trajectory(Trajectory::default())
+        } else {
+            let s = &scenarios[i];
+            let mut log = logs.pop().unwrap_or_default();
+            log.keep_states(headline_states(&s.x0, &s.reference));
+            LaneLog::Columns(log)
+        }
+    };
+    let results = fly_batch(
+        &scenarios,
+        &cfg.scenario.design_params,
+        engine,
+        &mut log_for,
+    );
     let mut out = Vec::with_capacity(keys.len());
     for (((s, row), result), key) in scenarios.iter().zip(rows).zip(results).zip(keys) {
         let (f, spare) = flown(s, row, result, key.sample < kept);
-        // At most one batch of logs is kept for reuse (the scalar engine
-        // takes none: its logs are dropped).
-        if logs.len() < engine.lanes().min(keys.len()) && engine != Engine::Scalar {
+        // At most one batch of logs is kept for reuse.
+        if logs.len() < engine.lanes().min(keys.len()) {
             logs.extend(spare);
         }
         out.push(f);
@@ -136,15 +157,16 @@ fn prepare(cfg: &SweepConfig, key: FlightKey, keep: bool) -> (Scenario, FlightRo
     (s, row)
 }
 
-/// The row of a flight of `s` from its result, and its log: in the
-/// [`Flown`] when `keep`, else returned for reuse.
+/// The row of a flight of `s` from its run, and its log: the trajectory in
+/// the [`Flown`] when `keep`; the columns, if it logged them, returned for
+/// reuse.
 fn flown(
     s: &Scenario,
     mut row: FlightRow,
-    result: Result<SimResult, RunError>,
+    run: Result<LaneRun, RunError>,
     keep: bool,
-) -> (Flown, Option<Trajectory>) {
-    match result {
+) -> (Flown, Option<ColumnLog>) {
+    match run {
         Err(e) => {
             row.reason = e.to_string();
             let f = Flown {
@@ -154,11 +176,21 @@ fn flown(
             };
             (f, None)
         }
-        Ok(result) => {
+        Ok(LaneRun { result, columns }) => {
             let steps = (result.final_time / s.sim.dt).round() as u64;
             match &result.status {
                 RunStatus::Completed => {
-                    let h = crate::flight::headline(s, &result);
+                    let h = match &columns {
+                        Some(log) => crate::analysis::headline::headline_from(
+                            log,
+                            &result,
+                            &s.x0,
+                            &s.reference,
+                            &s.success,
+                            s.params.hover_thrust(),
+                        ),
+                        None => crate::flight::headline(s, &result),
+                    };
                     row.status = FlightStatus::Completed;
                     row.metrics = metric_values(&h);
                     row.success = h.success;
@@ -169,17 +201,12 @@ fn flown(
                     row.reason = reason.to_string();
                 }
             }
-            let (trajectory, spare) = if keep {
-                (Some(result.trajectory), None)
-            } else {
-                (None, Some(result.trajectory))
-            };
             let f = Flown {
                 row,
                 steps,
-                trajectory,
+                trajectory: keep.then_some(result.trajectory),
             };
-            (f, spare)
+            (f, columns)
         }
     }
 }
