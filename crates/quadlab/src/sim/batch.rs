@@ -17,6 +17,10 @@
 //! when the controller or the log needs it), the log — is the scalar code
 //! called lane by lane.
 //!
+//! Each lane logs into the log it brings ([`LaneLog`]): the full
+//! [`Trajectory`], or, for a flight whose trajectory is not kept, only the
+//! columns its headline figures read ([`ColumnLog`]).
+//!
 //! A lane that stops (diverged, or its command is not finite) is masked:
 //! it keeps its last valid state, the others fly on, and the batch ends
 //! when the time is up or every lane has stopped.
