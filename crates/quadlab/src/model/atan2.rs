@@ -10,10 +10,24 @@
 //! reduces to `±atan(|y/x|)` or `±(π − (atan(|y/x|) − π_lo))`. [`atan2`]
 //! evaluates that case inline, with msun's range reduction and polynomial
 //! in the same order of operations, so the compiler interleaves the three
-//! angles; every other input (zeros, infinities, NaN, `x = 1`, a ratio
-//! beyond 2^±64, an `atan` argument beyond 2^66) goes to `libm::atan2`
-//! itself. Same bits as `libm::atan2` everywhere (tests below), so flights
-//! are unchanged to the bit.
+//! angles. With x > 0 that case also covers y = ±0, `x = 1` and ratios
+//! below 2⁻²⁷ (`positive_x_is_usual`): the view of a level attitude, the
+//! quaternion (1, 0, 0, 0), is `atan2(0, 1)` three times. Every other input
+//! (x ≤ 0 with y = 0 or a ratio beyond 2^-64, infinities, NaN, subnormal
+//! x, a ratio beyond 2^64, an `atan` argument beyond 2^66) goes to
+//! `libm::atan2` itself. Same bits as `libm::atan2` everywhere (tests
+//! below), so flights are unchanged to the bit.
+//!
+//! `positive_x_is_usual`: for x > 0 (finite, normal) and finite y with
+//! `|y/x| ≤ 2^64`, `libm::atan2` returns `y` itself when y = ±0, `atan(y)`
+//! when x = 1, and otherwise `±atan(|y/x|)` by the sign of y. msun's
+//! `atan` is odd to the bit (it reduces `|x|` and restores the sign, and
+//! below 0.4375 computes `x − x(s₁+s₂)` on the signed x, whose negation is
+//! exact) and returns its argument below 2⁻²⁷; so all three are
+//! `±atan(|y/x|)` with the sign bit of y, which is what the fast path
+//! computes (`atan(+0) = +0`, so y = −0 gives −0). The lanes' polynomial
+//! gives `a − a(s₁+s₂) = a` below 2⁻²⁷ (`a(s₁+s₂) ≈ a³/3`, under half an
+//! ulp of a).
 //!
 //! [`atan2_lanes`] is the same function on the `L` lanes of the batched
 //! engine (`sim/batch.rs`): msun's reduction, polynomial and quadrant
@@ -66,13 +80,16 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     let (xb, yb) = (x.to_bits(), y.to_bits());
     let ix = (xb >> 32) as u32 & 0x7fff_ffff;
     let iy = (yb >> 32) as u32 & 0x7fff_ffff;
-    // Finite and non-zero high words (subnormals, whose high word can be
-    // zero, go the slow way), ratio within 2^±64, and not x = 1.
+    // x normal (subnormals, whose high word can be zero, go the slow way)
+    // and |y/x| ≤ 2^64; then for x > 0 any finite y (see
+    // `positive_x_is_usual`), for x < 0 a normal y with |y/x| ≥ 2^-64.
     let usual = ix.wrapping_sub(0x0010_0000) < 0x7fe0_0000
-        && iy.wrapping_sub(0x0010_0000) < 0x7fe0_0000
         && ix.wrapping_add(RATIO_EXP_HIGH) >= iy
-        && iy.wrapping_add(RATIO_EXP_HIGH) >= ix
-        && xb != 1.0f64.to_bits();
+        && if xb >> 63 == 0 {
+            iy < 0x7ff0_0000
+        } else {
+            iy.wrapping_sub(0x0010_0000) < 0x7fe0_0000 && iy.wrapping_add(RATIO_EXP_HIGH) >= ix
+        };
     if !usual {
         return libm::atan2(y, x);
     }
@@ -130,8 +147,10 @@ fn high(v: f64) -> u32 {
     (v.to_bits() >> 32) as u32
 }
 
-/// Whether `atan2(y, x)` takes msun's general path with `|y/x|` at least
-/// 2⁻²⁷ (and below 2⁶⁶): the arguments [`atan2_lanes`] computes itself.
+/// Whether [`atan2_lanes`] computes `atan2(y, x)` itself: finite
+/// arguments with `|y/x|` below 2⁶⁶ and at most 2⁶⁴, and then for x > 0
+/// any y (see `positive_x_is_usual`), for x < 0 a non-zero y with `|y/x|`
+/// at least 2⁻²⁷ (msun's general path).
 #[inline(always)]
 fn usual(y: f64, x: f64) -> bool {
     let (ix, iy) = (high(x) & 0x7fff_ffff, high(y) & 0x7fff_ffff);
@@ -139,11 +158,9 @@ fn usual(y: f64, x: f64) -> bool {
     x.is_finite()
         && y.is_finite()
         && x != 0.0
-        && y != 0.0
-        && x.to_bits() != 1f64.to_bits()
         && ix.wrapping_add(64 << 20) >= iy
-        && !(x < 0.0 && iy.wrapping_add(64 << 20) < ix)
-        && (0x3e40_0000..0x4410_0000).contains(&ia)
+        && ia < ATAN_HUGE_HIGH
+        && (x > 0.0 || (y != 0.0 && iy.wrapping_add(64 << 20) >= ix && ia >= 0x3e40_0000))
 }
 
 /// `atan2(y, x)` of each lane, the bits of `libm::atan2`.
@@ -189,7 +206,7 @@ pub fn atan2_lanes<const L: usize>(y: Lanes<L>, x: Lanes<L>) -> Lanes<L> {
         if !usual(yl, xl) {
             return libm::atan2(yl, xl);
         }
-        match (yl < 0.0, xl < 0.0) {
+        match (yl.is_sign_negative(), xl < 0.0) {
             (false, false) => at.0[l],
             (true, false) => -at.0[l],
             (false, true) => pos.0[l],
@@ -274,6 +291,11 @@ mod tests {
             same_bits(a, b);
             same_bits(a, b * 1e-9);
             same_bits(1.0 - 2.0 * a * a, 2.0 * a * b);
+            // Near-level attitudes: x = 1 and tiny ratios (x > 0), down to
+            // subnormal y.
+            same_bits(a * 1e-9, 1.0);
+            same_bits(a * 1e-12, b.abs() + 0.5);
+            same_bits(a * 1e-310, b.abs());
         }
     }
 }
@@ -332,6 +354,11 @@ mod lane_tests {
             check([y, -y, y, -y], [x, x, -x, -x]);
             let (s, c) = (f * 40.0).sin_cos();
             check([s, c, -s * 0.3, 0.999], [c, s, c * 1.7, -s]);
+            // A level attitude and near-level ones: x = 1, y = ±0, tiny
+            // and subnormal ratios.
+            let t = y * 1e-12;
+            check([t, -t, 0.0, -0.0], [1.0, x, 1.0, x]);
+            check([t * 1e-300, -t, s * 1e-9, -0.0], [x, 1.0, 1.0, -x]);
         }
     }
 }
