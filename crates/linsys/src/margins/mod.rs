@@ -21,12 +21,19 @@
 //! frequency, [`FrequencyResponse`]); crossings and peaks are
 //! bracketed on a pole-adapted grid ([`grid`]) and refined to machine
 //! precision (Brent root finding and maximization).
+//!
+//! [`state_feedback_margins`] gives the loop-at-a-time margins of a state
+//! feedback `u = −K x` broken at each plant input: from n =
+//! [`SHARED_SCHUR_STATES`] states on, every input loop is evaluated from one
+//! real Schur form of the closed loop `A − B K` (Sherman–Morrison, `O(n²)`
+//! real work per point, no reduction per loop; see `margins/input_loops.rs`).
 
 pub mod classical;
 pub mod disk;
 mod error;
 mod freqresp;
 pub mod grid;
+mod input_loops;
 mod scalar;
 mod system;
 
@@ -34,6 +41,7 @@ pub use classical::{ClassicalMargins, Crossing};
 pub use disk::DiskMargin;
 pub use error::MarginError;
 pub use freqresp::FrequencyResponse;
+pub use input_loops::{AMPLIFICATION_LIMIT, SHARED_SCHUR_STATES, state_feedback_margins};
 pub use system::LoopSystem;
 
 use nalgebra::{Complex, DMatrix};
@@ -142,7 +150,7 @@ pub fn loop_margins_with_closed_loop(
     margins_of_stable_loop(sys, opts, closed_loop_poles.to_vec())
 }
 
-fn check_skew(opts: &MarginOptions) -> Result<(), MarginError> {
+pub(crate) fn check_skew(opts: &MarginOptions) -> Result<(), MarginError> {
     if opts.skew.is_finite() {
         Ok(())
     } else {
@@ -182,56 +190,24 @@ fn margins_of_stable_loop(
     if m > 1 {
         poles.extend(channel_poles.iter().flatten().copied());
     }
-    // Poles this close to s = 0 (z = 1) are integrators up to rounding: a
-    // double or triple integrator is perturbed by ε^{1/2}, ε^{1/3}.
-    let zero_tol = f64::EPSILON.cbrt() * sys.a().amax().max(1.0);
+    let zero_tol = integrator_tolerance(sys);
     let grid = grid::frequency_grid(&poles, dt, zero_tol);
     let c = (1.0 - opts.skew) / 2.0;
-    // Endpoints: ω = 0 (just above it if L has a pole at 0) and, continuous, ω = ∞ (L = D).
-    let w_small = grid[0] * 1e-6;
-    let nyquist = dt.map(|t| std::f64::consts::PI / t);
 
     let loops = (0..m)
         .map(|i| {
             // L_i from its own realization (see [`LoopSystem::channel_loop`]).
             let fri = FrequencyResponse::new(&channel_loops[i]);
             let eval = |w: f64| fri.at(w).map(|l| l[(0, 0)]);
-            let vals: Vec<Option<Complex<f64>>> = grid.iter().map(|w| eval(*w)).collect();
-            // ω = 0 is a phase crossing only if L_i is finite there: not when
-            // it has a pole at s = 0 (z = 1) within rounding.
-            let origin = if dt.is_some() { 1.0 } else { 0.0 };
-            let integrator = channel_poles[i]
-                .iter()
-                .any(|p| (p - Complex::new(origin, 0.0)).norm() <= zero_tol);
-            let endpoints_pc: Vec<f64> = (!integrator && !zero_at_origin(&channel_loops[i]))
-                .then_some(0.0)
-                .into_iter()
-                .chain(nyquist)
-                .collect();
-            let classical = classical::classical_margins(&grid, &vals, &endpoints_pc, &eval);
-            let g = |w: f64| eval(w).and_then(|li| siso_balanced(li, c));
-            let gvals: Vec<Option<f64>> = vals
-                .iter()
-                .map(|v| v.and_then(|li| siso_balanced(li, c)))
-                .collect();
-            let mut ends = Vec::new();
-            if let Some(v) = eval(0.0)
-                .or_else(|| eval(w_small))
-                .and_then(|li| siso_balanced(li, c))
-            {
-                ends.push((0.0, v));
-            }
-            if dt.is_none()
-                && let Some(v) = siso_balanced(Complex::new(channel_loops[i].d()[(0, 0)], 0.0), c)
-            {
-                ends.push((f64::INFINITY, v));
-            }
-            let (pk, w) = peak(&grid, &gvals, &ends, &g).ok_or(NO_PEAK)?;
-            Ok(LoopMargins {
-                channel: i,
-                classical,
-                disk: DiskMargin::from_peak(pk, opts.skew, w),
-            })
+            channel_margins(
+                i,
+                &channel_loops[i],
+                &channel_poles[i],
+                &grid,
+                zero_tol,
+                opts,
+                &eval,
+            )
         })
         .collect::<Result<Vec<_>, MarginError>>()?;
 
@@ -259,6 +235,74 @@ fn margins_of_stable_loop(
         loops,
         multiloop_disk,
         closed_loop_poles,
+    })
+}
+
+/// Poles this close to s = 0 (z = 1) are integrators up to rounding: a
+/// double or triple integrator is perturbed by ε^{1/2}, ε^{1/3}.
+fn integrator_tolerance(sys: &LoopSystem) -> f64 {
+    f64::EPSILON.cbrt() * sys.a().amax().max(1.0)
+}
+
+/// The classical and disk margins of the SISO loop `li` (channel `channel`
+/// of a loop, broken there with the others closed), whose poles are
+/// `li_poles`, from its values `eval(ω)` (`None` at a pole), on `grid`
+/// (integrator tolerance `zero_tol`, both from [`grid::frequency_grid`]).
+/// `eval` is `L_i` by whichever evaluator serves the caller: its own
+/// Hessenberg form ([`FrequencyResponse`]) or the shared Schur form of the
+/// state feedback's closed loop ([`input_loops`]).
+pub(crate) fn channel_margins<E>(
+    channel: usize,
+    li: &LoopSystem,
+    li_poles: &[Complex<f64>],
+    grid: &[f64],
+    zero_tol: f64,
+    opts: &MarginOptions,
+    eval: &E,
+) -> Result<LoopMargins, MarginError>
+where
+    E: Fn(f64) -> Option<Complex<f64>>,
+{
+    let dt = li.dt();
+    let c = (1.0 - opts.skew) / 2.0;
+    // Endpoints: ω = 0 (just above it if L has a pole at 0) and, continuous, ω = ∞ (L = D).
+    let w_small = grid[0] * 1e-6;
+    let nyquist = dt.map(|t| std::f64::consts::PI / t);
+    let vals: Vec<Option<Complex<f64>>> = grid.iter().map(|w| eval(*w)).collect();
+    // ω = 0 is a phase crossing only if L_i is finite there: not when
+    // it has a pole at s = 0 (z = 1) within rounding.
+    let origin = if dt.is_some() { 1.0 } else { 0.0 };
+    let integrator = li_poles
+        .iter()
+        .any(|p| (p - Complex::new(origin, 0.0)).norm() <= zero_tol);
+    let endpoints_pc: Vec<f64> = (!integrator && !zero_at_origin(li))
+        .then_some(0.0)
+        .into_iter()
+        .chain(nyquist)
+        .collect();
+    let classical = classical::classical_margins(grid, &vals, &endpoints_pc, eval);
+    let g = |w: f64| eval(w).and_then(|l| siso_balanced(l, c));
+    let gvals: Vec<Option<f64>> = vals
+        .iter()
+        .map(|v| v.and_then(|l| siso_balanced(l, c)))
+        .collect();
+    let mut ends = Vec::new();
+    if let Some(v) = eval(0.0)
+        .or_else(|| eval(w_small))
+        .and_then(|l| siso_balanced(l, c))
+    {
+        ends.push((0.0, v));
+    }
+    if dt.is_none()
+        && let Some(v) = siso_balanced(Complex::new(li.d()[(0, 0)], 0.0), c)
+    {
+        ends.push((f64::INFINITY, v));
+    }
+    let (pk, w) = peak(grid, &gvals, &ends, &g).ok_or(NO_PEAK)?;
+    Ok(LoopMargins {
+        channel,
+        classical,
+        disk: DiskMargin::from_peak(pk, opts.skew, w),
     })
 }
 

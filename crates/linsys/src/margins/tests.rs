@@ -2,6 +2,7 @@
 
 use nalgebra::{Complex, DMatrix};
 
+use super::input_loops;
 use super::*;
 
 fn m(r: usize, c: usize, v: &[f64]) -> DMatrix<f64> {
@@ -329,4 +330,176 @@ fn extreme_inputs_give_a_result_or_an_error_never_a_panic_or_nan() {
             }
         }
     }
+}
+
+/// A seeded dense random plant `A = randn/√n − I/2`, `B = randn` (the
+/// systems of `bench/compare.py --dense`, with uniform instead of normal
+/// entries) and its LQR gain for `Q = I`, `R = I`.
+fn random_state_feedback(
+    n: usize,
+    m: usize,
+    seed: u64,
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let mut s = seed;
+    let mut rnd = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 12f64.sqrt()
+    };
+    let scale = 1.0 / (n as f64).sqrt();
+    let a = DMatrix::from_fn(n, n, |i, j| rnd() * scale - if i == j { 0.5 } else { 0.0 });
+    let b = DMatrix::from_fn(n, m, |_, _| rnd());
+    let k = crate::solve_care(
+        &a,
+        &b,
+        &DMatrix::identity(n, n),
+        &DMatrix::identity(m, m),
+        None,
+    )
+    .unwrap()
+    .k;
+    (a, b, k)
+}
+
+fn input_loop(a: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>, i: usize) -> LoopSystem {
+    let n = a.nrows();
+    let (bi, ki) = (b.column(i).into_owned(), k.row(i).into_owned());
+    LoopSystem::new(
+        a - b * k + &bi * &ki,
+        DMatrix::from_column_slice(n, 1, bi.as_slice()),
+        DMatrix::from_row_slice(1, n, ki.transpose().as_slice()),
+        DMatrix::zeros(1, 1),
+        None,
+    )
+    .unwrap()
+}
+
+/// `T_i/(1 − T_i)` from the shared Schur form against `L_i` from a dense
+/// complex LU of `sI − A_i` (an independent formulation): within
+/// `10⁻¹³ |1 + L_i|` relative, the rounding of `T_i` amplified by the
+/// cancellation in `1 − T_i` (module docs of `input_loops`), and the points
+/// it declines are exactly those beyond the amplification limit.
+#[test]
+fn shared_schur_loops_match_a_dense_solve_of_each_loop() {
+    for (n, m, seed) in [(40, 3, 11), (64, 5, 12)] {
+        let (a, b, k) = random_state_feedback(n, m, seed);
+        let shared = input_loops::SharedSchur::new(&(&a - &b * &k), &b, &k).unwrap();
+        let cx = |x: &DMatrix<f64>| x.map(|v| Complex::new(v, 0.0));
+        for i in 0..m {
+            let li = input_loop(&a, &b, &k, i);
+            for w in [0.0, 1e-3, 0.05, 0.4, 1.0, 2.7, 13.0, 150.0, 1e4] {
+                let jw =
+                    DMatrix::<Complex<f64>>::identity(n, n) * Complex::new(0.0, w) - cx(li.a());
+                let want = (cx(li.c()) * jw.lu().solve(&cx(li.b())).unwrap())[(0, 0)];
+                let amp = (Complex::new(1.0, 0.0) + want).norm();
+                match shared.loop_value(i, w) {
+                    Some(got) => {
+                        let err = (got - want).norm() / want.norm();
+                        assert!(err <= 1e-13 * amp.max(1.0), "n {n} loop {i} ω {w}: {err:e}");
+                    }
+                    None => assert!(amp > 0.9 * AMPLIFICATION_LIMIT, "n {n} loop {i} ω {w}"),
+                }
+            }
+        }
+    }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    if a == b { 0.0 } else { (a - b).abs() / b.abs() }
+}
+
+fn close_opt(a: Option<f64>, b: Option<f64>, tol: f64) -> bool {
+    match (a, b) {
+        (Some(x), Some(y)) => rel(x, y) <= tol,
+        (None, None) => true,
+        _ => false,
+    }
+}
+
+/// The margins from the shared Schur form against the per-loop path
+/// (`loop_margins_with_closed_loop` on each loop's own realization): the same
+/// crossings, every margin and frequency within 10⁻⁹ relative.
+#[test]
+fn shared_schur_margins_match_the_per_loop_path() {
+    for (n, m, seed) in [(40, 3, 21), (48, 4, 22), (72, 6, 23)] {
+        assert!(n >= SHARED_SCHUR_STATES);
+        let (a, b, k) = random_state_feedback(n, m, seed);
+        let opts = MarginOptions::default();
+        let got = state_feedback_margins(&a, &b, &k, &opts).unwrap();
+        let poles = input_loop(&a, &b, &k, 0)
+            .check_closed_loop_stable()
+            .unwrap();
+        for (i, g) in got.iter().enumerate() {
+            let want = &loop_margins_with_closed_loop(&input_loop(&a, &b, &k, i), &opts, &poles)
+                .unwrap()
+                .loops[0];
+            let (gc, wc) = (&g.classical, &want.classical);
+            let tol = 1e-9;
+            let what = format!("n {n} loop {i}: {gc:?} vs {wc:?}");
+            assert_eq!(g.channel, i);
+            assert_eq!(gc.phase_crossings.len(), wc.phase_crossings.len(), "{what}");
+            assert_eq!(gc.gain_crossings.len(), wc.gain_crossings.len(), "{what}");
+            for (x, y) in gc
+                .phase_crossings
+                .iter()
+                .chain(&gc.gain_crossings)
+                .zip(wc.phase_crossings.iter().chain(&wc.gain_crossings))
+            {
+                assert!(
+                    rel(x.frequency, y.frequency) <= tol
+                        || (x.frequency - y.frequency).abs() <= 1e-12,
+                    "{what}"
+                );
+                assert!(rel(x.margin, y.margin) <= tol, "{what}");
+            }
+            for (x, y) in [
+                (gc.gain_margin_lower, wc.gain_margin_lower),
+                (gc.gain_margin_upper, wc.gain_margin_upper),
+                (gc.phase_margin_deg, wc.phase_margin_deg),
+                (gc.phase_margin_frequency, wc.phase_margin_frequency),
+                (gc.delay_margin_s, wc.delay_margin_s),
+            ] {
+                assert!(close_opt(x, y, tol), "{what}");
+            }
+            assert!(rel(g.disk.peak, want.disk.peak) <= tol, "{what}");
+        }
+    }
+}
+
+/// Below `SHARED_SCHUR_STATES` states `state_feedback_margins` is the
+/// per-loop path itself: the same bits.
+#[test]
+fn small_state_feedback_margins_are_the_per_loop_path() {
+    let (a, b, k) = random_state_feedback(12, 4, 31);
+    let opts = MarginOptions::default();
+    let got = state_feedback_margins(&a, &b, &k, &opts).unwrap();
+    let poles = input_loop(&a, &b, &k, 0)
+        .check_closed_loop_stable()
+        .unwrap();
+    for (i, g) in got.iter().enumerate() {
+        let mut want = loop_margins_with_closed_loop(&input_loop(&a, &b, &k, i), &opts, &poles)
+            .unwrap()
+            .loops
+            .remove(0);
+        want.channel = i;
+        assert_eq!(*g, want);
+    }
+}
+
+#[test]
+fn state_feedback_margins_name_bad_input() {
+    let (a, b, k) = random_state_feedback(4, 2, 41);
+    let opts = MarginOptions::default();
+    let err = state_feedback_margins(&a, &b, &k.transpose(), &opts).unwrap_err();
+    assert!(err.to_string().contains('K'), "{err}");
+    let mut bad = a.clone();
+    bad[(1, 2)] = f64::NAN;
+    let err = state_feedback_margins(&bad, &b, &k, &opts).unwrap_err();
+    assert!(err.to_string().contains('A'), "{err}");
+    let err = state_feedback_margins(&a, &b, &(-&k), &opts).unwrap_err();
+    assert!(
+        matches!(err, MarginError::UnstableClosedLoop { .. }),
+        "{err}"
+    );
 }

@@ -87,8 +87,10 @@
 //! crossing located to machine precision on a pole-adapted frequency grid
 //! (no fixed scan range), the closed loop `A − B K` required to be stable.
 //! Every input loop closes to `A − B K`, so its eigenvalues are computed
-//! once, on the loop of input 0, and shared by all m loops
-//! ([`crate::linalg::margins::loop_margins_with_closed_loop`]).
+//! once, on the loop of input 0, and shared by all m loops; from
+//! [`crate::linalg::margins::SHARED_SCHUR_STATES`] states on, all m loops
+//! are also evaluated from one real Schur form of `A − B K`
+//! (Sherman–Morrison, [`crate::linalg::margins::state_feedback_margins`]).
 
 use nalgebra::{Complex, DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};
@@ -96,7 +98,7 @@ use thiserror::Error;
 
 use crate::controllers::LinearController;
 use crate::linalg::margins::{
-    FrequencyResponse, LoopSystem, MarginError, MarginOptions, loop_margins_with_closed_loop,
+    FrequencyResponse, LoopSystem, MarginError, MarginOptions, state_feedback_margins,
 };
 use crate::linalg::{
     LinalgError, StabilityCertificate, eigenvalues as linalg_eigenvalues, phi1, zoh_discretize,
@@ -726,34 +728,22 @@ pub fn input_loop_margins(
     k: &DMatrix<f64>,
 ) -> Result<Vec<LoopMargins>, StabilityError> {
     check_feedback(a, b, k)?;
-    // Every input loop closes to A − B K: its poles are computed (and
-    // checked stable) once, on the loop of input 0, for all m loops.
-    let mut closed_loop_poles = None;
-    (0..b.ncols())
-        .map(|i| {
-            let li = input_loop(a, b, k, i)?;
-            let opts = MarginOptions::default();
-            let report = match &closed_loop_poles {
-                None => {
-                    let poles = li.check_closed_loop_stable()?;
-                    let report = loop_margins_with_closed_loop(&li, &opts, &poles)?;
-                    closed_loop_poles = Some(poles);
-                    report
-                }
-                Some(poles) => loop_margins_with_closed_loop(&li, &opts, poles)?,
-            };
-            let c = &report.loops[0].classical;
-            Ok(LoopMargins {
-                input: i,
+    let margins = state_feedback_margins(a, b, k, &MarginOptions::default())?;
+    Ok(margins
+        .into_iter()
+        .map(|lm| {
+            let c = &lm.classical;
+            LoopMargins {
+                input: lm.channel,
                 gain_margin_lower: c.gain_margin_lower,
                 gain_margin_upper: c.gain_margin_upper,
                 lower_crossing_frequency: c.gain_margin_lower_frequency,
                 upper_crossing_frequency: c.gain_margin_upper_frequency,
                 phase_margin_deg: c.phase_margin_deg,
                 crossover_frequency: c.phase_margin_frequency,
-            })
+            }
         })
-        .collect()
+        .collect())
 }
 
 /// [`input_loop_margins`] for the 12-state model and a 4×12 gain.
