@@ -79,15 +79,11 @@ fn phi_functions(
     let x = m * 2f64.powi(-s);
     let theta = norm1 * 2f64.powi(-s);
     let q = series_degree(theta);
-    // Horner: φ₁(X) ≈ Σ_{k=0}^{q} Xᵏ/(k+1)! = c₀ I + X (c₁ I + X (c₂ I + …)).
-    let coef = |k: usize| 1.0 / factorial(k + 1);
-    let mut f = &id * coef(q);
-    for k in (0..q).rev() {
-        f = &x * f;
-        for i in 0..n {
-            f[(i, i)] += coef(k);
-        }
-    }
+    let mut f = if n >= PATERSON_STOCKMEYER_ORDER {
+        series_paterson_stockmeyer(&x, q)
+    } else {
+        series_horner(&x, q)
+    };
     let overflow = || LinalgError::NonFinite {
         matrix: "e^M or φ₁(M)",
     };
@@ -132,6 +128,72 @@ fn phi_functions(
     } else {
         Err(overflow())
     }
+}
+
+/// States from which the series is summed by Paterson–Stockmeyer
+/// ([`series_paterson_stockmeyer`], `≈ 2√q` matrix products) instead of
+/// Horner's rule (`q` products). Below it Horner's rule is kept: there the
+/// products are cheap, and it leaves the sampled-data checks of the small
+/// loops quadlab reports (the 12-state quadrotor, its loops with motor lag
+/// and delay) the same bits as before. The margins switch at the same order
+/// ([`crate::margins::SHARED_SCHUR_STATES`]).
+pub const PATERSON_STOCKMEYER_ORDER: usize = 32;
+
+/// The Taylor coefficient `c_k = 1/(k+1)!` of `φ₁`.
+fn coef(k: usize) -> f64 {
+    1.0 / factorial(k + 1)
+}
+
+/// `Σ_{k=0}^{q} c_k Xᵏ` by Horner's rule,
+/// `c₀ I + X (c₁ I + X (c₂ I + …))`: `q` matrix products.
+fn series_horner(x: &DMatrix<f64>, q: usize) -> DMatrix<f64> {
+    let n = x.nrows();
+    let mut f = DMatrix::<f64>::identity(n, n) * coef(q);
+    for k in (0..q).rev() {
+        f = x * f;
+        for i in 0..n {
+            f[(i, i)] += coef(k);
+        }
+    }
+    f
+}
+
+/// `Σ_{k=0}^{q} c_k Xᵏ` by Paterson–Stockmeyer (M. S. Paterson and
+/// L. J. Stockmeyer, "On the number of nonscalar multiplications necessary
+/// to evaluate polynomials", *SIAM J. Comput.* 2(1), 1973; Higham,
+/// *Functions of Matrices*, 2008, §4.2): with `r = ⌈√(q+1)⌉` and the powers
+/// `X², …, X^r` (`r − 1` products), the polynomial is
+/// `Σ_j B_j (X^r)^j` with `B_j = Σ_{i<r} c_{jr+i} Xⁱ` (sums only), evaluated
+/// by Horner's rule in `X^r` (`⌊q/r⌋` products): 6 products instead of 14 at
+/// the largest degree. The same polynomial as [`series_horner`], summed in
+/// another order (agreement to rounding, tested); `‖X‖₁ ≤ 1/2` keeps every
+/// term below the first, so neither order amplifies rounding.
+fn series_paterson_stockmeyer(x: &DMatrix<f64>, q: usize) -> DMatrix<f64> {
+    let n = x.nrows();
+    let r = ((q + 1) as f64).sqrt().ceil().max(1.0) as usize;
+    // powers[i] = Xⁱ, i = 0..=r.
+    let mut powers = vec![DMatrix::<f64>::identity(n, n), x.clone()];
+    while powers.len() <= r {
+        let next = x * powers.last().expect("X¹ is there");
+        powers.push(next);
+    }
+    let block = |j: usize| {
+        let mut b = DMatrix::<f64>::zeros(n, n);
+        for i in 0..r {
+            let k = j * r + i;
+            if k > q {
+                break;
+            }
+            b += &powers[i] * coef(k);
+        }
+        b
+    };
+    let top = q / r;
+    let mut f = block(top);
+    for j in (0..top).rev() {
+        f = &f * &powers[r] + block(j);
+    }
+    f
 }
 
 /// The smallest degree `q` with `2 θ^{q+1}/(q+2)! ≤ 2⁻⁵⁴` (the series
@@ -187,6 +249,49 @@ mod tests {
             s ^= s << 17;
             (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
         });
+        for t in [1e-6, 1e-3, 0.1, 1.0, 4.0] {
+            let (ad, gamma) = zoh_discretize(&a, &DMatrix::identity(n, n), t).unwrap();
+            let (e, f) = expm_phi1(&(&a * t)).unwrap();
+            let scale = gamma.amax() / t;
+            assert!((&e - &ad).amax() <= 1e-13 * ad.amax(), "e^(AT), T = {t}");
+            assert!((&f - gamma / t).amax() <= 1e-13 * scale, "φ₁(AT), T = {t}");
+        }
+    }
+
+    fn xorshift_matrix(n: usize, seed: u64) -> DMatrix<f64> {
+        let mut s = seed;
+        DMatrix::from_fn(n, n, |_, _| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        })
+    }
+
+    #[test]
+    fn paterson_stockmeyer_sums_the_horner_polynomial() {
+        // Every degree the scaled series uses, at ‖X‖₁ up to 1/2.
+        let n = 12;
+        let a = xorshift_matrix(n, 5);
+        let norm1 = a.column_iter().map(|c| c.lp_norm(1)).fold(0.0, f64::max);
+        for theta in [1e-9, 1e-4, 0.05, 0.2, 0.5] {
+            let x = &a * (theta / norm1);
+            for q in 0..=MAX_DEGREE {
+                let want = series_horner(&x, q);
+                let got = series_paterson_stockmeyer(&x, q);
+                assert!(
+                    (&got - &want).amax() <= 4.0 * f64::EPSILON,
+                    "θ {theta} q {q}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn large_matrices_agree_with_the_block_exponential() {
+        // From PATERSON_STOCKMEYER_ORDER states on (the other series order).
+        let n = PATERSON_STOCKMEYER_ORDER + 4;
+        let a = xorshift_matrix(n, 9) * (3.0 / (n as f64).sqrt());
         for t in [1e-6, 1e-3, 0.1, 1.0, 4.0] {
             let (ad, gamma) = zoh_discretize(&a, &DMatrix::identity(n, n), t).unwrap();
             let (e, f) = expm_phi1(&(&a * t)).unwrap();
