@@ -24,6 +24,7 @@
 
 use nalgebra::DMatrix;
 
+use super::dense::product;
 use super::lyapunov::solve_continuous_lyapunov;
 
 /// Safety factor on the first-order rounding bound of `S`.
@@ -61,8 +62,8 @@ impl StabilityCertificate {
         if d.shape() != (n, n) || t.is_nan() || t <= 0.0 {
             return false;
         }
-        let xd = &self.x * d;
-        let mut s = -(&xd + xd.transpose()) - d.transpose() * &xd * t;
+        let xd = product(&self.x, d);
+        let mut s = -(&xd + xd.transpose()) - product(&d.transpose(), &xd) * t;
         s = (&s + s.transpose()) * 0.5;
         let d_norm = d.norm();
         let delta =

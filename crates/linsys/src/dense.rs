@@ -1,8 +1,41 @@
 //! Allocation-free dense kernels on column-major slices used in the hot loops
 //! of the iterative solvers.
 //!
+//! [`product`] is the exception: `a b` of nalgebra matrices, allocating,
+//! by the faster of two gemm kernels at the size.
+//!
 //! (An AVX2+FMA variant selected at run time was tried and measured no faster
 //! than the auto-vectorized baseline at n = 24, so it was dropped.)
+
+use nalgebra::DMatrix;
+
+/// Matrices with at least this many rows are multiplied by faer's gemm in
+/// [`product`].
+pub(crate) const BLOCKED_PRODUCT_ORDER: usize = 32;
+
+/// `a b`. From [`BLOCKED_PRODUCT_ORDER`] rows on by faer's gemm
+/// (single-threaded), which measured 0.57× nalgebra's (`matrixmultiply`)
+/// time at n = 96 and 0.79× at n = 300 (square, 2-vCPU AMD EPYC, AVX2 +
+/// FMA, load 5; docs/PERFORMANCE.md, target 4); below it by nalgebra's,
+/// which leaves the small loops quadlab reports the same bits as before.
+/// The two sum in different orders: the results agree to rounding.
+pub(crate) fn product(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    let (m, k, n) = (a.nrows(), a.ncols(), b.ncols());
+    assert_eq!(k, b.nrows(), "product: inner dimensions differ");
+    if m < BLOCKED_PRODUCT_ORDER {
+        return a * b;
+    }
+    let mut c = DMatrix::<f64>::zeros(m, n);
+    faer::linalg::matmul::matmul(
+        faer::MatMut::from_column_major_slice_mut(c.as_mut_slice(), m, n),
+        faer::Accum::Replace,
+        faer::MatRef::from_column_major_slice(a.as_slice(), m, k),
+        faer::MatRef::from_column_major_slice(b.as_slice(), k, n),
+        1.0,
+        faer::Par::Seq,
+    );
+    c
+}
 
 /// Inverts the column-major `n×n` matrix `a` in place by Gauss–Jordan
 /// elimination with partial (row) pivoting.
@@ -272,7 +305,19 @@ fn scatter_column(a: &mut [f64], n: usize, k: usize, v: &[f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::DMatrix;
+
+    #[test]
+    fn blocked_product_is_the_product() {
+        // Both kernels (below and from BLOCKED_PRODUCT_ORDER rows), square
+        // and rectangular, against an exactly representable reference:
+        // small integers multiply and add without rounding in either order.
+        for (m, k, n) in [(5, 7, 3), (BLOCKED_PRODUCT_ORDER, 40, 9), (70, 33, 70)] {
+            let a = DMatrix::from_fn(m, k, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+            let b = DMatrix::from_fn(k, n, |i, j| ((i * 5 + j * 13) % 9) as f64 - 4.0);
+            let want = DMatrix::from_fn(m, n, |i, j| (0..k).map(|l| a[(i, l)] * b[(l, j)]).sum());
+            assert_eq!(product(&a, &b), want, "{m}x{k} · {k}x{n}");
+        }
+    }
 
     #[test]
     fn inverse_and_log_determinant_match_nalgebra() {

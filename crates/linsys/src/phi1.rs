@@ -18,6 +18,7 @@
 
 use nalgebra::DMatrix;
 
+use super::dense::product;
 use super::error::LinalgError;
 use super::validate::{check_finite, check_square};
 
@@ -94,7 +95,7 @@ fn phi_functions(
             Err(overflow())
         };
     }
-    let mut e = &x * &f;
+    let mut e = product(&x, &f);
     for i in 0..n {
         e[(i, i)] += 1.0;
     }
@@ -103,7 +104,7 @@ fn phi_functions(
         for i in 0..n {
             ep[(i, i)] += 1.0;
         }
-        f = (&f * ep) * 0.5;
+        f = product(&f, &ep) * 0.5;
         let last = step + 1 == s;
         if want == Want::Phi1 && last {
             // Σₖ |eᵢₖ eₖⱼ| ≤ n max|e|²: below f64::MAX/2 (room for the
@@ -114,7 +115,7 @@ fn phi_functions(
                 break;
             }
         }
-        e = &e * &e;
+        e = product(&e, &e);
     }
     if e.iter().chain(f.iter()).all(|v| v.is_finite()) {
         Ok((
@@ -174,7 +175,7 @@ fn series_paterson_stockmeyer(x: &DMatrix<f64>, q: usize) -> DMatrix<f64> {
     // powers[i] = Xⁱ, i = 0..=r.
     let mut powers = vec![DMatrix::<f64>::identity(n, n), x.clone()];
     while powers.len() <= r {
-        let next = x * powers.last().expect("X¹ is there");
+        let next = product(x, powers.last().expect("X¹ is there"));
         powers.push(next);
     }
     let block = |j: usize| {
@@ -191,7 +192,7 @@ fn series_paterson_stockmeyer(x: &DMatrix<f64>, q: usize) -> DMatrix<f64> {
     let top = q / r;
     let mut f = block(top);
     for j in (0..top).rev() {
-        f = &f * &powers[r] + block(j);
+        f = product(&f, &powers[r]) + block(j);
     }
     f
 }
