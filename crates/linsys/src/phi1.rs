@@ -180,12 +180,12 @@ fn series_paterson_stockmeyer(x: &DMatrix<f64>, q: usize) -> DMatrix<f64> {
     }
     let block = |j: usize| {
         let mut b = DMatrix::<f64>::zeros(n, n);
-        for i in 0..r {
+        for (i, p) in powers.iter().enumerate().take(r) {
             let k = j * r + i;
             if k > q {
                 break;
             }
-            b += &powers[i] * coef(k);
+            b += p * coef(k);
         }
         b
     };

@@ -32,10 +32,12 @@
 //! of zero, the point is evaluated instead from `L_i`'s own realization by
 //! the Hessenberg method (built on first need), exactly as the per-loop
 //! path does. Elsewhere `L_i` agrees with that path to about
-//! `AMPLIFICATION_LIMIT · δ`; on the seeded dense random systems of
-//! `bench/compare.py --dense` (κ of the solve ≈ 10³) the agreement is
-//! better than 10⁻⁹ relative, and the margins, refined to machine precision
-//! from these values, agree to the same order (tested).
+//! `|1 + L_i| · δ` with δ the rounding of the substitution (backward
+//! stable, so δ is of the order of ε times the condition of `sI − A_cl`).
+//! The margins, refined to machine precision from these values, agree with
+//! the per-loop path to 10⁻⁹ relative on random 40–72-state feedbacks
+//! (tested), and to 7·10⁻¹² on the seeded 48×4, 96×4 and 300×30 systems of
+//! `bench/compare.py --dense` (docs/PERFORMANCE.md, target 4).
 //!
 //! Below [`SHARED_SCHUR_STATES`] states the per-loop path is kept: it is
 //! as fast there, and it leaves every margin of the small loops quadlab
