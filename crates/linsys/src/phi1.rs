@@ -239,24 +239,22 @@ mod tests {
         assert_eq!(f, DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0]));
     }
 
-    #[test]
-    fn agrees_with_the_block_exponential() {
-        // Γ/T from exp([[A T, T I], [0, 0]]) (Padé 13, another algorithm).
-        let n = 9;
-        let mut s = 7u64;
-        let a = DMatrix::from_fn(n, n, |_, _| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        });
+    /// `expm_phi1(A T)` against Γ/T from exp([[A T, T I], [0, 0]]) (Padé
+    /// 13, another algorithm) at periods from 1 µs to 4 s.
+    fn assert_agrees_with_the_block_exponential(a: &DMatrix<f64>) {
+        let n = a.nrows();
         for t in [1e-6, 1e-3, 0.1, 1.0, 4.0] {
-            let (ad, gamma) = zoh_discretize(&a, &DMatrix::identity(n, n), t).unwrap();
-            let (e, f) = expm_phi1(&(&a * t)).unwrap();
+            let (ad, gamma) = zoh_discretize(a, &DMatrix::identity(n, n), t).unwrap();
+            let (e, f) = expm_phi1(&(a * t)).unwrap();
             let scale = gamma.amax() / t;
             assert!((&e - &ad).amax() <= 1e-13 * ad.amax(), "e^(AT), T = {t}");
             assert!((&f - gamma / t).amax() <= 1e-13 * scale, "φ₁(AT), T = {t}");
         }
+    }
+
+    #[test]
+    fn agrees_with_the_block_exponential() {
+        assert_agrees_with_the_block_exponential(&xorshift_matrix(9, 7));
     }
 
     fn xorshift_matrix(n: usize, seed: u64) -> DMatrix<f64> {
@@ -293,13 +291,7 @@ mod tests {
         // From PATERSON_STOCKMEYER_ORDER states on (the other series order).
         let n = PATERSON_STOCKMEYER_ORDER + 4;
         let a = xorshift_matrix(n, 9) * (3.0 / (n as f64).sqrt());
-        for t in [1e-6, 1e-3, 0.1, 1.0, 4.0] {
-            let (ad, gamma) = zoh_discretize(&a, &DMatrix::identity(n, n), t).unwrap();
-            let (e, f) = expm_phi1(&(&a * t)).unwrap();
-            let scale = gamma.amax() / t;
-            assert!((&e - &ad).amax() <= 1e-13 * ad.amax(), "e^(AT), T = {t}");
-            assert!((&f - gamma / t).amax() <= 1e-13 * scale, "φ₁(AT), T = {t}");
-        }
+        assert_agrees_with_the_block_exponential(&a);
     }
 
     #[test]

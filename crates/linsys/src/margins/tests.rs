@@ -375,6 +375,28 @@ fn input_loop(a: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>, i: usize) ->
     .unwrap()
 }
 
+/// Each input loop's margins by the per-loop path
+/// (`loop_margins_with_closed_loop` on the loop's own realization, the
+/// closed-loop poles computed once), channel numbered as the input.
+fn per_loop_margins(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    opts: &MarginOptions,
+) -> Vec<LoopMargins> {
+    let poles = input_loop(a, b, k, 0).check_closed_loop_stable().unwrap();
+    (0..b.ncols())
+        .map(|i| {
+            let mut l = loop_margins_with_closed_loop(&input_loop(a, b, k, i), opts, &poles)
+                .unwrap()
+                .loops
+                .remove(0);
+            l.channel = i;
+            l
+        })
+        .collect()
+}
+
 /// `T_i/(1 − T_i)` from the shared Schur form against `L_i` from a dense
 /// complex LU of `sI − A_i` (an independent formulation): within
 /// `10⁻¹³ |1 + L_i|` relative, the rounding of `T_i` amplified by the
@@ -427,13 +449,11 @@ fn shared_schur_margins_match_the_per_loop_path() {
         let (a, b, k) = random_state_feedback(n, m, seed);
         let opts = MarginOptions::default();
         let got = state_feedback_margins(&a, &b, &k, &opts).unwrap();
-        let poles = input_loop(&a, &b, &k, 0)
-            .check_closed_loop_stable()
-            .unwrap();
-        for (i, g) in got.iter().enumerate() {
-            let want = &loop_margins_with_closed_loop(&input_loop(&a, &b, &k, i), &opts, &poles)
-                .unwrap()
-                .loops[0];
+        for (i, (g, want)) in got
+            .iter()
+            .zip(per_loop_margins(&a, &b, &k, &opts))
+            .enumerate()
+        {
             let (gc, wc) = (&g.classical, &want.classical);
             let tol = 1e-9;
             let what = format!("n {n} loop {i}: {gc:?} vs {wc:?}");
@@ -474,17 +494,7 @@ fn small_state_feedback_margins_are_the_per_loop_path() {
     let (a, b, k) = random_state_feedback(12, 4, 31);
     let opts = MarginOptions::default();
     let got = state_feedback_margins(&a, &b, &k, &opts).unwrap();
-    let poles = input_loop(&a, &b, &k, 0)
-        .check_closed_loop_stable()
-        .unwrap();
-    for (i, g) in got.iter().enumerate() {
-        let mut want = loop_margins_with_closed_loop(&input_loop(&a, &b, &k, i), &opts, &poles)
-            .unwrap()
-            .loops
-            .remove(0);
-        want.channel = i;
-        assert_eq!(*g, want);
-    }
+    assert_eq!(got, per_loop_margins(&a, &b, &k, &opts));
 }
 
 #[test]
