@@ -1,19 +1,20 @@
 //! Allocation-free dense kernels on column-major slices used in the hot loops
 //! of the iterative solvers.
 //!
-//! [`product`] is the exception: `a b` of nalgebra matrices, allocating,
-//! by the faster of two gemm kernels at the size.
+//! [`product`] and [`inverse`] are the exceptions: `a b` and `M⁻¹` of
+//! nalgebra matrices, allocating, by nalgebra's kernel below
+//! [`BLOCKED_ORDER`] and faer's blocked one from there.
 //!
 //! (An AVX2+FMA variant selected at run time was tried and measured no faster
 //! than the auto-vectorized baseline at n = 24, so it was dropped.)
 
 use nalgebra::DMatrix;
 
-/// Matrices with at least this many rows are multiplied by faer's gemm in
-/// [`product`].
-pub(crate) const BLOCKED_PRODUCT_ORDER: usize = 32;
+/// Matrices with at least this many rows are multiplied ([`product`]) and
+/// inverted ([`inverse`]) by faer's blocked kernels.
+pub(crate) const BLOCKED_ORDER: usize = 32;
 
-/// `a b`. From [`BLOCKED_PRODUCT_ORDER`] rows on by faer's gemm
+/// `a b`. From [`BLOCKED_ORDER`] rows on by faer's gemm
 /// (single-threaded), which measured 0.57× nalgebra's (`matrixmultiply`)
 /// time at n = 96 and 0.79× at n = 300 (square, 2-vCPU AMD EPYC, AVX2 +
 /// FMA, load 5; docs/PERFORMANCE.md, target 4); below it by nalgebra's,
@@ -22,7 +23,7 @@ pub(crate) const BLOCKED_PRODUCT_ORDER: usize = 32;
 pub(crate) fn product(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
     let (m, k, n) = (a.nrows(), a.ncols(), b.ncols());
     assert_eq!(k, b.nrows(), "product: inner dimensions differ");
-    if m < BLOCKED_PRODUCT_ORDER {
+    if m < BLOCKED_ORDER {
         return a * b;
     }
     let mut c = DMatrix::<f64>::zeros(m, n);
@@ -35,6 +36,22 @@ pub(crate) fn product(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
         faer::Par::Seq,
     );
     c
+}
+
+/// `M⁻¹`, or `None` when M is singular or the inverse is not finite: from
+/// [`BLOCKED_ORDER`] rows on by faer's blocked LU with partial pivoting
+/// (the per-loop inverse of the margins' `zero_at_origin` was 7 % of
+/// `lqr --system` at 300 states with nalgebra's unblocked one), below by
+/// nalgebra's (the same bits as before for the small loops).
+pub(crate) fn inverse(m: DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = m.nrows();
+    if n < BLOCKED_ORDER {
+        return m.try_inverse();
+    }
+    let lu = faer::MatRef::from_column_major_slice(m.as_slice(), n, n).partial_piv_lu();
+    let inv = faer::linalg::solvers::DenseSolveCore::inverse(&lu);
+    let out = DMatrix::from_fn(n, n, |i, j| inv[(i, j)]);
+    out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
 /// Inverts the column-major `n×n` matrix `a` in place by Gauss–Jordan
@@ -308,15 +325,31 @@ mod tests {
 
     #[test]
     fn blocked_product_is_the_product() {
-        // Both kernels (below and from BLOCKED_PRODUCT_ORDER rows), square
+        // Both kernels (below and from BLOCKED_ORDER rows), square
         // and rectangular, against an exactly representable reference:
         // small integers multiply and add without rounding in either order.
-        for (m, k, n) in [(5, 7, 3), (BLOCKED_PRODUCT_ORDER, 40, 9), (70, 33, 70)] {
+        for (m, k, n) in [(5, 7, 3), (BLOCKED_ORDER, 40, 9), (70, 33, 70)] {
             let a = DMatrix::from_fn(m, k, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
             let b = DMatrix::from_fn(k, n, |i, j| ((i * 5 + j * 13) % 9) as f64 - 4.0);
             let want = DMatrix::from_fn(m, n, |i, j| (0..k).map(|l| a[(i, l)] * b[(l, j)]).sum());
             assert_eq!(product(&a, &b), want, "{m}x{k} · {k}x{n}");
         }
+    }
+
+    #[test]
+    fn blocked_inverse_agrees_with_nalgebra_and_refuses_singular_matrices() {
+        let n = BLOCKED_ORDER + 8;
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            ((i * 7 + j * 3) % 11) as f64 - 5.0 + if i == j { 40.0 } else { 0.0 }
+        });
+        let want = a.clone().try_inverse().unwrap();
+        let got = inverse(a.clone()).unwrap();
+        assert!((&got - &want).norm() <= 1e-12 * want.norm());
+        let mut singular = a;
+        for j in 0..n {
+            singular[(3, j)] = 0.0;
+        }
+        assert!(inverse(singular).is_none());
     }
 
     #[test]

@@ -106,29 +106,13 @@ fn zero_at_origin(li: &LoopSystem) -> bool {
         None => -li.a(),
         Some(_) => DMatrix::<f64>::identity(n, n) - li.a(),
     };
-    let Some(inv) = inverse(m) else {
+    let Some(inv) = crate::dense::inverse(m) else {
         return false;
     };
     let d = li.d()[(0, 0)];
     let bound = li.c().norm() * inv.norm() * li.b().norm() + d.abs();
     let dc = (li.c() * inv * li.b())[(0, 0)] + d;
     bound.is_finite() && dc.abs() <= f64::EPSILON.sqrt() * bound
-}
-
-/// `M⁻¹`, or `None` when M is singular or the inverse is not finite: from
-/// [`SHARED_SCHUR_STATES`] states on by faer's blocked LU with partial
-/// pivoting (the per-loop inverse of [`zero_at_origin`] was 7 % of
-/// `lqr --system` at 300 states with nalgebra's unblocked one), below by
-/// nalgebra's (the same bits as before for the small loops).
-fn inverse(m: DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let n = m.nrows();
-    if n < SHARED_SCHUR_STATES {
-        return m.try_inverse();
-    }
-    let lu = faer::MatRef::from_column_major_slice(m.as_slice(), n, n).partial_piv_lu();
-    let inv = faer::linalg::solvers::DenseSolveCore::inverse(&lu);
-    let out = DMatrix::from_fn(n, n, |i, j| inv[(i, j)]);
-    out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
 /// Loop-at-a-time classical and disk margins of every channel and the

@@ -513,17 +513,3 @@ fn state_feedback_margins_name_bad_input() {
         "{err}"
     );
 }
-
-#[test]
-fn blocked_inverse_agrees_with_nalgebra_and_refuses_singular_matrices() {
-    let n = SHARED_SCHUR_STATES + 8;
-    let (a, _, _) = random_state_feedback(n, 1, 51);
-    let want = a.clone().try_inverse().unwrap();
-    let got = super::inverse(a.clone()).unwrap();
-    assert!((&got - &want).norm() <= 1e-12 * want.norm());
-    let mut singular = a;
-    for j in 0..n {
-        singular[(3, j)] = 0.0;
-    }
-    assert!(super::inverse(singular).is_none());
-}

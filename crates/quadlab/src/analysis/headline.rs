@@ -301,7 +301,6 @@ fn iae_of(
 /// figures go into the row, so they are all computed; otherwise only what
 /// success and the longest settling time need, and the checks that can
 /// make it unavailable).
-#[allow(clippy::too_many_arguments)]
 fn judge<G: HeadlineLog + ?Sized>(
     cols: &mut Columns,
     log: &G,

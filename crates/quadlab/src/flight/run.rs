@@ -3,6 +3,7 @@
 
 use thiserror::Error;
 
+use crate::analysis::headline::{HeadlineLog, headline_from};
 use crate::analysis::loops::{ControlLoop, LoopPath, spec_sampled_data_check};
 use crate::analysis::stability::{SampledDataCheck, StabilityError};
 use crate::analysis::{FlightMetrics, Headline, flight_metrics};
@@ -110,10 +111,12 @@ pub fn metrics(s: &Scenario, result: &SimResult) -> FlightMetrics {
 }
 
 /// The headline figures of `result`, a completed flight of scenario `s`
-/// (what a sweep's row records): those of [`metrics`], to the bit, without
-/// the rest.
-pub fn headline(s: &Scenario, result: &SimResult) -> Headline {
-    crate::analysis::headline(
+/// whose samples are in `log` (its trajectory, or the columns it logged
+/// instead): what a sweep's row records, those of [`metrics`] to the bit,
+/// without the rest.
+pub fn headline<G: HeadlineLog + ?Sized>(s: &Scenario, log: &G, result: &SimResult) -> Headline {
+    headline_from(
+        log,
         result,
         &s.x0,
         &s.reference,

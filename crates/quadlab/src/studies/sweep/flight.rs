@@ -181,15 +181,8 @@ fn flown(
             match &result.status {
                 RunStatus::Completed => {
                     let h = match &columns {
-                        Some(log) => crate::analysis::headline::headline_from(
-                            log,
-                            &result,
-                            &s.x0,
-                            &s.reference,
-                            &s.success,
-                            s.params.hover_thrust(),
-                        ),
-                        None => crate::flight::headline(s, &result),
+                        Some(log) => crate::flight::headline(s, log, &result),
+                        None => crate::flight::headline(s, &result.trajectory, &result),
                     };
                     row.status = FlightStatus::Completed;
                     row.metrics = metric_values(&h);
