@@ -2,15 +2,19 @@
 //! at its size.
 //!
 //! Both compute the real Schur form by Hessenberg reduction and shifted QR
-//! iterations. nalgebra's (`Schur`, unblocked Householder and double-shift
-//! Francis steps) is the faster below [`BLOCKED_EIGEN_ORDER`] states; from
-//! there on faer's (blocked Hessenberg reduction, multishift QR with
-//! aggressive early deflation, as LAPACK `dgeev`/`dhseqr`) is. The crossover was
-//! measured side by side on random dense matrices (2-core Xeon,
-//! docs/PERFORMANCE.md, target 4): faer/nalgebra time 1.8 at n = 32, 1.2 at
-//! 96, 0.48 at 128, 0.36 at 300.
+//! iterations. nalgebra's algorithm (unblocked Householder and double-shift
+//! Francis steps, run by [`super::schur::real_schur`] without the Schur
+//! vectors, nalgebra's eigenvalues to the bit) is the faster below
+//! [`BLOCKED_EIGEN_ORDER`] states; from there on faer's (blocked Hessenberg
+//! reduction, multishift QR with aggressive early deflation, as LAPACK
+//! `dgeev`/`dhseqr`) is. The crossover was measured side by side on random
+//! dense matrices against nalgebra's own `Schur`, which also accumulated the
+//! vectors (2-core Xeon, docs/PERFORMANCE.md, target 4): faer/nalgebra time
+//! 1.8 at n = 32, 1.2 at 96, 0.48 at 128, 0.36 at 300.
 
-use nalgebra::{Complex, DMatrix, Schur};
+use nalgebra::{Complex, DMatrix};
+
+use super::schur::{quasi_triangular_eigenvalues, real_schur};
 
 /// Order from which [`eigenvalues`] uses faer's blocked eigensolver.
 pub const BLOCKED_EIGEN_ORDER: usize = 112;
@@ -46,8 +50,7 @@ pub fn eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
 fn small_eigenvalues(m: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
     let budget = 30 * m.nrows().max(10);
     let schur = |a: &DMatrix<f64>, eps: f64| {
-        Schur::try_new(a.clone(), eps, budget)
-            .map(|s| s.complex_eigenvalues().iter().copied().collect())
+        real_schur(a.clone(), eps, budget, false).map(|(_, t)| quasi_triangular_eigenvalues(&t))
     };
     if let Some(ev) = schur(m, f64::EPSILON) {
         return Some(ev);

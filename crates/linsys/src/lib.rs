@@ -40,6 +40,7 @@ mod lyapunov;
 pub mod margins;
 mod phi1;
 mod refine;
+mod schur;
 mod solution;
 mod validate;
 

@@ -8,9 +8,10 @@
 //! block (each block a Sylvester system of order ≤ 4), and transform back. The
 //! discrete variant follows the same back-substitution pattern (Barraud 1977).
 
-use nalgebra::{DMatrix, Schur};
+use nalgebra::DMatrix;
 
 use super::error::LinalgError;
+use super::schur;
 use super::validate::{check_finite, check_shape, check_square};
 
 /// Solves the continuous Lyapunov equation `A X + X Aᵀ = Q` (SciPy's
@@ -71,8 +72,8 @@ pub(crate) fn rel(num: f64, den: f64) -> f64 {
 /// Real Schur form `A = U T Uᵀ`, returned as `(U, T)`.
 fn real_schur(a: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgError> {
     let n = a.nrows();
-    Schur::try_new(a.clone(), f64::EPSILON, 100 * n.max(10))
-        .map(|s| s.unpack())
+    schur::real_schur(a.clone(), f64::EPSILON, 100 * n.max(10), true)
+        .and_then(|(u, t)| Some((u?, t)))
         .ok_or(LinalgError::NoConvergence {
             method: "real Schur decomposition (Francis QR)",
             iterations: 100 * n.max(10),

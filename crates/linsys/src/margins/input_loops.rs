@@ -46,13 +46,14 @@
 
 use std::cell::OnceCell;
 
-use nalgebra::{Complex, DMatrix, Schur};
+use nalgebra::{Complex, DMatrix};
 
 use super::error::MarginError;
 use super::freqresp::FrequencyResponse;
 use super::system::{LoopSystem, eigenvalues};
 use super::{LoopMargins, MarginOptions, channel_margins, grid, integrator_tolerance};
 use crate::LinalgError;
+use crate::schur::real_schur;
 use crate::validate::{check_finite, check_shape, check_square};
 
 /// Systems with at least this many states evaluate their input loops from
@@ -166,7 +167,8 @@ impl SharedSchur {
     /// converge within LAPACK's budget of 30 sweeps per eigenvalue).
     pub(crate) fn new(acl: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>) -> Option<Self> {
         let n = acl.nrows();
-        let (u, s) = Schur::try_new(acl.clone(), f64::EPSILON, 30 * n.max(10))?.unpack();
+        let (u, s) = real_schur(acl.clone(), f64::EPSILON, 30 * n.max(10), true)?;
+        let u = u?;
         let mut blocks = Vec::with_capacity(n);
         let mut j = 0;
         while j < n {
