@@ -72,13 +72,11 @@ pub(crate) fn rel(num: f64, den: f64) -> f64 {
 /// Real Schur form `A = U T Uᵀ`, returned as `(U, T)`.
 fn real_schur(a: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgError> {
     let n = a.nrows();
-    schur::real_schur(a.clone(), f64::EPSILON, 100 * n.max(10), true)
-        .and_then(|(u, t)| Some((u?, t)))
-        .ok_or(LinalgError::NoConvergence {
-            method: "real Schur decomposition (Francis QR)",
-            iterations: 100 * n.max(10),
-            residual: f64::NAN,
-        })
+    schur::real_schur(a.clone(), f64::EPSILON, 100 * n.max(10)).ok_or(LinalgError::NoConvergence {
+        method: "real Schur decomposition (Francis QR)",
+        iterations: 100 * n.max(10),
+        residual: f64::NAN,
+    })
 }
 
 /// Diagonal block structure of a quasi-triangular matrix: `(start, size)`.

@@ -26,12 +26,32 @@ use nalgebra::linalg::givens::GivensRotation;
 use nalgebra::linalg::householder::reflection_axis_mut;
 use nalgebra::{Complex, Const, DMatrix, DVector, Dyn, Hessenberg, Schur, Vector2, Vector3};
 
-/// The real Schur form of the square `m`: `(Some(U), T)` with `want_u`,
-/// `(None, T)` without; `None` when the Francis iteration has not converged
-/// after `max_iterations` steps (`max_iterations ≥ 1`). `eps` is the
-/// relative deflation tolerance, as for [`Schur::try_new`], whose result
-/// this is to the bit.
+/// The real Schur form `(U, T)` of the square `m`, `m = U T Uᵀ`; `None` when
+/// the Francis iteration has not converged after `max_iterations` steps
+/// (`max_iterations ≥ 1`). `eps` is the relative deflation tolerance, as for
+/// [`Schur::try_new`], whose result this is to the bit.
 pub(crate) fn real_schur(
+    m: DMatrix<f64>,
+    eps: f64,
+    max_iterations: usize,
+) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    let (u, t) = decompose(m, eps, max_iterations, true)?;
+    Some((u?, t))
+}
+
+/// [`real_schur`]'s `T` alone, the same bits, without accumulating `U`
+/// (about half the work).
+pub(crate) fn real_schur_form(
+    m: DMatrix<f64>,
+    eps: f64,
+    max_iterations: usize,
+) -> Option<DMatrix<f64>> {
+    decompose(m, eps, max_iterations, false).map(|(_, t)| t)
+}
+
+/// The Francis iteration of [`real_schur`], accumulating `U` only with
+/// `want_u` (`(None, T)` without).
+fn decompose(
     mut m: DMatrix<f64>,
     eps: f64,
     max_iterations: usize,
@@ -358,14 +378,13 @@ mod tests {
                 let (u0, t0) = Schur::try_new(a.clone(), f64::EPSILON, budget)
                     .expect("nalgebra converges")
                     .unpack();
-                let (u1, t1) = real_schur(a.clone(), f64::EPSILON, budget, true).unwrap();
-                let (none, t2) = real_schur(a.clone(), f64::EPSILON, budget, false).unwrap();
+                let (u1, t1) = real_schur(a.clone(), f64::EPSILON, budget).unwrap();
+                let t2 = real_schur_form(a.clone(), f64::EPSILON, budget).unwrap();
                 assert!(
                     same_bits(&t0, &t1) && same_bits(&t0, &t2),
                     "T, n = {n}, kind {kind}"
                 );
-                assert!(same_bits(&u0, &u1.unwrap()), "U, n = {n}, kind {kind}");
-                assert!(none.is_none());
+                assert!(same_bits(&u0, &u1), "U, n = {n}, kind {kind}");
                 if n == 0 {
                     // nalgebra's eigenvalue loop underflows on an empty T.
                     assert!(quasi_triangular_eigenvalues(&t2).is_empty());
@@ -391,6 +410,7 @@ mod tests {
     fn budget_exhausted_is_none() {
         let a = random(3, 40);
         assert!(Schur::try_new(a.clone(), f64::EPSILON, 5).is_none());
-        assert!(real_schur(a, f64::EPSILON, 5, false).is_none());
+        assert!(real_schur(a.clone(), f64::EPSILON, 5).is_none());
+        assert!(real_schur_form(a, f64::EPSILON, 5).is_none());
     }
 }

@@ -167,8 +167,7 @@ impl SharedSchur {
     /// converge within LAPACK's budget of 30 sweeps per eigenvalue).
     pub(crate) fn new(acl: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>) -> Option<Self> {
         let n = acl.nrows();
-        let (u, s) = real_schur(acl.clone(), f64::EPSILON, 30 * n.max(10), true)?;
-        let u = u?;
+        let (u, s) = real_schur(acl.clone(), f64::EPSILON, 30 * n.max(10))?;
         let mut blocks = Vec::with_capacity(n);
         let mut j = 0;
         while j < n {
