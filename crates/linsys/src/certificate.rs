@@ -24,7 +24,9 @@
 
 use nalgebra::DMatrix;
 
-use super::dense::product;
+use faer::linalg::matmul::triangular::{BlockStructure, matmul};
+
+use super::dense::{BLOCKED_ORDER, product};
 use super::lyapunov::solve_continuous_lyapunov;
 
 /// Safety factor on the first-order rounding bound of `S`.
@@ -63,8 +65,12 @@ impl StabilityCertificate {
             return false;
         }
         let xd = product(&self.x, d);
-        let mut s = -(&xd + xd.transpose()) - product(&d.transpose(), &xd) * t;
-        s = (&s + s.transpose()) * 0.5;
+        let s = if n >= BLOCKED_ORDER {
+            lower_half_of_s(d, &xd, t)
+        } else {
+            let s = -(&xd + xd.transpose()) - product(&d.transpose(), &xd) * t;
+            (&s + s.transpose()) * 0.5
+        };
         let d_norm = d.norm();
         let delta =
             ROUNDING_FACTOR * n as f64 * f64::EPSILON * d_norm * self.x_norm * (2.0 + t * d_norm);
@@ -72,7 +78,35 @@ impl StabilityCertificate {
     }
 }
 
-/// `s − δ I ≻ 0`, by a Cholesky factorization (faer's blocked `LLᵀ`).
+/// The lower triangle of `S = −(W + Wᵀ) − T Dᵀ W`, `W = X D` (zeros above
+/// the diagonal: the Cholesky factorization reads no more): `Dᵀ W = Dᵀ X D`
+/// is symmetric, so faer's triangular product computes its lower half
+/// alone, half the flops of the full product. Used from [`BLOCKED_ORDER`]
+/// states on; below it `S` is the symmetrized full product, as before.
+fn lower_half_of_s(d: &DMatrix<f64>, w: &DMatrix<f64>, t: f64) -> DMatrix<f64> {
+    let n = d.nrows();
+    let mut s = DMatrix::<f64>::zeros(n, n);
+    matmul(
+        faer::MatMut::from_column_major_slice_mut(s.as_mut_slice(), n, n),
+        BlockStructure::TriangularLower,
+        faer::Accum::Replace,
+        faer::MatRef::from_column_major_slice(d.as_slice(), n, n).transpose(),
+        BlockStructure::Rectangular,
+        faer::MatRef::from_column_major_slice(w.as_slice(), n, n),
+        BlockStructure::Rectangular,
+        -t,
+        faer::Par::Seq,
+    );
+    for j in 0..n {
+        for i in j..n {
+            s[(i, j)] -= w[(i, j)] + w[(j, i)];
+        }
+    }
+    s
+}
+
+/// `s − δ I ≻ 0`, by a Cholesky factorization (faer's blocked `LLᵀ`) of
+/// the lower triangle.
 fn positive_definite(s: &DMatrix<f64>, delta: f64) -> bool {
     let n = s.nrows();
     let mut shifted = s.clone();
@@ -127,6 +161,55 @@ mod tests {
         assert!(certified_any);
         // Short periods are always certified (S → I).
         assert!(cert.proves_stable(&a, 1e-6));
+    }
+
+    /// From `BLOCKED_ORDER` states on, `S`'s lower half alone (faer's
+    /// triangular product) is the symmetrized full `S` to rounding, and the
+    /// certificate still proves the short periods and refuses unstable
+    /// forward-Euler samplings.
+    #[test]
+    fn lower_half_is_the_symmetrized_s() {
+        let n = BLOCKED_ORDER + 3;
+        let mut seed = 17u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            next() / (n as f64).sqrt() - if i == j { 2.0 } else { 0.0 }
+        });
+        let cert = StabilityCertificate::new(&a).unwrap();
+        for t in [1e-3, 0.1, 0.5] {
+            let w = product(&cert.x, &a);
+            let full = -(&w + w.transpose()) - product(&a.transpose(), &w) * t;
+            let full = (&full + full.transpose()) * 0.5;
+            let lower = lower_half_of_s(&a, &w, t);
+            for j in 0..n {
+                for i in 0..n {
+                    let want = if i >= j { full[(i, j)] } else { 0.0 };
+                    assert!(
+                        (lower[(i, j)] - want).abs() <= 1e-13 * full.amax(),
+                        "T = {t}"
+                    );
+                }
+            }
+        }
+        assert!(cert.proves_stable(&a, 1e-6) && cert.proves_stable(&a, 0.2));
+        let rho = |t: f64| {
+            (DMatrix::identity(n, n) + &a * t)
+                .complex_eigenvalues()
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max)
+        };
+        for t in [0.2, 0.5, 1.0, 2.0] {
+            if cert.proves_stable(&a, t) {
+                assert!(rho(t) < 1.0, "T = {t}");
+            }
+        }
+        assert!(rho(2.0) > 1.0);
     }
 
     #[test]

@@ -54,7 +54,12 @@
 //! certificate is sufficient (with a margin for the rounding of `S`), so the
 //! scan takes the decisions it takes with ρ, except possibly at a period
 //! where the computed ρ is within rounding of 1. `Γ/T` is
-//! `φ₁(AT)` ([`crate::linalg::phi1`], `n×n`, without `e^{AT}`).
+//! `φ₁(AT)` ([`crate::linalg::phi1`], `n×n`, without `e^{AT}`). The scan
+//! forms `D` by [`crate::linalg::DeltaForm`]: from
+//! [`crate::linalg::SCHUR_BASIS_STATES`] states on in the real Schur basis
+//! of `A` (an orthogonal similarity: the same eigenvalues and
+//! certificates, and `φ₁` of a quasi-triangular matrix at a sixth of the
+//! dense products' cost), below it in the given basis.
 //!
 //! # Any controller's loop
 //!
@@ -101,7 +106,8 @@ use crate::linalg::margins::{
     FrequencyResponse, LoopSystem, MarginError, MarginOptions, state_feedback_margins,
 };
 use crate::linalg::{
-    LinalgError, StabilityCertificate, eigenvalues as linalg_eigenvalues, phi1, zoh_discretize,
+    DeltaForm, LinalgError, StabilityCertificate, eigenvalues as linalg_eigenvalues, phi1,
+    zoh_discretize,
 };
 
 /// Shortest period of the [`max_stable_period`] scan (s).
@@ -519,12 +525,13 @@ pub fn max_stable_period(
     k: &DMatrix<f64>,
 ) -> Result<StabilityLimit, StabilityError> {
     check_feedback(a, b, k)?;
-    let acl = a - b * k;
+    let form = DeltaForm::new(a, &(a - b * k));
     // Periods the Lyapunov certificate proves stable need no eigenvalues;
     // it proves nothing unstable, so the scan decides exactly as with ρ.
-    let certificate = StabilityCertificate::new(&acl);
+    // It is built in the form's basis, where D(T) is.
+    let certificate = StabilityCertificate::new(form.loop_matrix());
     first_loss_of_stability(|t| {
-        let d = gamma_over_t(a, t)? * &acl;
+        let d = form.at(t)?;
         if certificate.as_ref().is_some_and(|c| c.proves_stable(&d, t)) {
             return Ok(true);
         }
