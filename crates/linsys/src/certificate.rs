@@ -170,16 +170,8 @@ mod tests {
     #[test]
     fn lower_half_is_the_symmetrized_s() {
         let n = BLOCKED_ORDER + 3;
-        let mut seed = 17u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        };
-        let a = DMatrix::from_fn(n, n, |i, j| {
-            next() / (n as f64).sqrt() - if i == j { 2.0 } else { 0.0 }
-        });
+        let a = crate::test_matrices::xorshift_matrix(n, n, 17) / (n as f64).sqrt()
+            - DMatrix::identity(n, n) * 2.0;
         let cert = StabilityCertificate::new(&a).unwrap();
         for t in [1e-3, 0.1, 0.5] {
             let w = product(&cert.x, &a);

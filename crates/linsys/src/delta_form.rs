@@ -105,20 +105,13 @@ impl DeltaForm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_matrices::xorshift_matrix;
 
     /// A dense random loop (`A` with complex pairs, `A_cl = A − B K` for a
     /// random `B K`).
     fn random_loop(n: usize, seed: u64) -> (DMatrix<f64>, DMatrix<f64>) {
-        let mut s = seed;
-        let mut next = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 52) as f64 - 0.5
-        };
-        let scale = 3.0 / (n as f64).sqrt();
-        let a = DMatrix::from_fn(n, n, |_, _| next() * scale);
-        let bk = DMatrix::from_fn(n, 3, |_, _| next()) * DMatrix::from_fn(3, n, |_, _| next());
+        let a = xorshift_matrix(n, n, seed) * (3.0 / (n as f64).sqrt());
+        let bk = xorshift_matrix(n, 3, seed + 1) * xorshift_matrix(3, n, seed + 2);
         let a_cl = &a - bk;
         (a, a_cl)
     }

@@ -47,6 +47,8 @@ mod solution;
 mod validate;
 
 #[cfg(test)]
+mod test_matrices;
+#[cfg(test)]
 mod tests;
 
 pub use care::solve_care;

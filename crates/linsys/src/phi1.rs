@@ -234,7 +234,12 @@ fn factorial(k: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_matrices;
     use crate::zoh_discretize;
+
+    fn xorshift_matrix(n: usize, seed: u64) -> DMatrix<f64> {
+        test_matrices::xorshift_matrix(n, n, seed)
+    }
 
     #[test]
     fn scalar_matches_closed_form() {
@@ -271,16 +276,6 @@ mod tests {
     #[test]
     fn agrees_with_the_block_exponential() {
         assert_agrees_with_the_block_exponential(&xorshift_matrix(9, 7));
-    }
-
-    fn xorshift_matrix(n: usize, seed: u64) -> DMatrix<f64> {
-        let mut s = seed;
-        DMatrix::from_fn(n, n, |_, _| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        })
     }
 
     #[test]

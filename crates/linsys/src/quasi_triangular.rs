@@ -178,15 +178,10 @@ fn quasi_product_tiles(a: &[f64], b: &[f64], c: &mut [f64], n: usize, last_row: 
 mod tests {
     use super::*;
     use crate::schur::real_schur;
+    use crate::test_matrices::xorshift_matrix;
 
     fn random(seed: u64, n: usize) -> DMatrix<f64> {
-        let mut s = seed;
-        DMatrix::from_fn(n, n, |_, _| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 52) as f64 - 0.5
-        })
+        xorshift_matrix(n, n, seed)
     }
 
     /// The Schur forms of random matrices (with complex pairs) and the
@@ -209,7 +204,7 @@ mod tests {
             let scale = t.norm().powi(3);
             assert!((&t3 - &dense).amax() <= 1e-14 * scale, "n = {n}");
             assert_eq!(BlockPattern::of(&t3), Some(pattern.clone()), "n = {n}");
-            let b = random(seed + 100, n).columns(0, n.min(7)).into_owned();
+            let b = xorshift_matrix(n, n.min(7), seed + 100);
             let c = pattern.left_product(&t3, &b);
             assert!(
                 (&c - &t3 * &b).amax() <= 1e-14 * scale * b.norm(),
