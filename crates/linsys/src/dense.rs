@@ -5,8 +5,12 @@
 //! nalgebra matrices, allocating, by nalgebra's kernel below
 //! [`BLOCKED_ORDER`] and faer's blocked one from there.
 //!
-//! (An AVX2+FMA variant selected at run time was tried and measured no faster
-//! than the auto-vectorized baseline at n = 24, so it was dropped.)
+//! The symmetric sweep ([`sym_neg_inverse_in_place`]) runs compiled for AVX2
+//! where the CPU has it (selected at run time): the same operations without
+//! fused multiply-adds, so the same bits, four lanes at a time — 0.72× the
+//! baseline build's time at n = 192 and 0.70× at 600 (the Hamiltonians of the
+//! 96- and 300-state systems), 0.75× at n = 24. (An AVX2+FMA variant, which
+//! changes the bits, had measured no faster at n = 24 and was dropped.)
 
 use nalgebra::DMatrix;
 
@@ -173,6 +177,25 @@ impl SymInvWork {
 /// or non-finite pivot). Entries that overflow are not detected here (the
 /// callers test the norm of the result).
 pub(crate) fn sym_neg_inverse_in_place(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f64> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, the only feature the function enables.
+        return unsafe { sym_neg_inverse_avx2(a, n, w) };
+    }
+    sym_neg_inverse_body(a, n, w)
+}
+
+/// [`sym_neg_inverse_body`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn sym_neg_inverse_avx2(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f64> {
+    sym_neg_inverse_body(a, n, w)
+}
+
+/// The sweep of [`sym_neg_inverse_in_place`], inlined into each
+/// instruction-set variant.
+#[inline(always)]
+fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f64> {
     debug_assert_eq!(a.len(), n * n);
     let SymInvWork {
         cp,
@@ -304,6 +327,7 @@ enum Pivot {
 }
 
 /// Column `k` of the symmetric matrix whose upper triangle is stored in `a`.
+#[inline(always)]
 fn gather_column(a: &[f64], n: usize, k: usize, out: &mut [f64]) {
     out[..=k].copy_from_slice(&a[k * n..k * n + k + 1]);
     for (i, o) in out.iter_mut().enumerate().skip(k + 1) {
@@ -312,6 +336,7 @@ fn gather_column(a: &[f64], n: usize, k: usize, out: &mut [f64]) {
 }
 
 /// Writes `v` as column (and row) `k` of the upper triangle stored in `a`.
+#[inline(always)]
 fn scatter_column(a: &mut [f64], n: usize, k: usize, v: &[f64]) {
     a[k * n..k * n + k + 1].copy_from_slice(&v[..=k]);
     for (i, x) in v.iter().enumerate().skip(k + 1) {
@@ -400,6 +425,27 @@ mod tests {
             assert!((id - DMatrix::identity(n, n)).norm() < 1e-11, "n={n}");
             assert_eq!(a, a.transpose());
             assert!((logdet - m.determinant().abs().ln()).abs() < 1e-10, "n={n}");
+        }
+    }
+
+    /// The sweep compiled for AVX2 (where the CPU has it) has the
+    /// baseline build's bits: no fused multiply-adds, the same operations.
+    #[test]
+    fn symmetric_sweep_has_the_same_bits_on_any_cpu() {
+        for (n, seed) in [(1, 3), (7, 5), (24, 7), (61, 9)] {
+            let a = crate::test_matrices::xorshift_matrix(n, n, seed);
+            let a = &a + a.transpose();
+            let mut w = SymInvWork::new(n);
+            let (mut x, mut y) = (a.clone(), a.clone());
+            let dx = sym_neg_inverse_in_place(x.as_mut_slice(), n, &mut w);
+            let dy = sym_neg_inverse_body(y.as_mut_slice(), n, &mut w);
+            assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {n}");
+            assert!(
+                x.iter()
+                    .zip(y.iter())
+                    .all(|(p, q)| p.to_bits() == q.to_bits()),
+                "n = {n}"
+            );
         }
     }
 

@@ -20,7 +20,9 @@
 //! column-major slices. So `T` and `U` have nalgebra's bits (tested on
 //! random matrices of every size up to 100, and on matrices with real and
 //! complex eigenvalue pairs), and without `U` the iteration does about half
-//! the work.
+//! the work. It runs compiled for AVX2 where the CPU has it (selected at
+//! run time; no fused multiply-adds, so the same bits — the test compares
+//! with nalgebra's baseline build on the machine it runs on).
 
 use nalgebra::linalg::givens::GivensRotation;
 use nalgebra::linalg::householder::reflection_axis_mut;
@@ -50,8 +52,40 @@ pub(crate) fn real_schur_form(
 }
 
 /// The Francis iteration of [`real_schur`], accumulating `U` only with
-/// `want_u` (`(None, T)` without).
+/// `want_u` (`(None, T)` without); compiled for AVX2 where the CPU has it
+/// (selected at run time, the same bits).
 fn decompose(
+    m: DMatrix<f64>,
+    eps: f64,
+    max_iterations: usize,
+    want_u: bool,
+) -> Option<(Option<DMatrix<f64>>, DMatrix<f64>)> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, the only feature the function enables.
+        return unsafe { decompose_avx2(m, eps, max_iterations, want_u) };
+    }
+    decompose_body(m, eps, max_iterations, want_u)
+}
+
+/// [`decompose_body`] compiled for AVX2: the same operations (Rust does not
+/// fuse multiply-adds), so the same bits, in wider lanes where the loops
+/// vectorize.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn decompose_avx2(
+    m: DMatrix<f64>,
+    eps: f64,
+    max_iterations: usize,
+    want_u: bool,
+) -> Option<(Option<DMatrix<f64>>, DMatrix<f64>)> {
+    decompose_body(m, eps, max_iterations, want_u)
+}
+
+/// The Francis iteration, inlined into each instruction-set variant of
+/// [`decompose`].
+#[inline(always)]
+fn decompose_body(
     mut m: DMatrix<f64>,
     eps: f64,
     max_iterations: usize,
@@ -132,6 +166,7 @@ pub(crate) fn quasi_triangular_eigenvalues(t: &DMatrix<f64>) -> Vec<Complex<f64>
 /// (`end − start ≥ 2`): the bulge is introduced from the shifts of the
 /// trailing 2×2 block and chased down by 3-element reflections, the last
 /// one a 2-element reflection.
+#[inline(always)]
 fn francis_step(
     t: &mut DMatrix<f64>,
     mut u: Option<&mut DMatrix<f64>>,
@@ -228,7 +263,7 @@ fn real_pair_rotation(t: &DMatrix<f64>, s: usize) -> Option<GivensRotation<f64>>
 
 /// `H x` for each column `x` of rows `row..row+3`, columns `col..`, of the
 /// column-major `dim×dim` matrix `a`, with `H = I − 2vvᵀ`.
-#[inline]
+#[inline(always)]
 fn reflect_columns3(a: &mut [f64], dim: usize, row: usize, col: usize, v: &[f64; 3]) {
     for x in a[col * dim..].chunks_exact_mut(dim) {
         let x = &mut x[row..row + 3];
@@ -240,7 +275,7 @@ fn reflect_columns3(a: &mut [f64], dim: usize, row: usize, col: usize, v: &[f64;
 }
 
 /// [`reflect_columns3`] with a 2-element axis.
-#[inline]
+#[inline(always)]
 fn reflect_columns2(a: &mut [f64], dim: usize, row: usize, col: usize, v: &[f64; 2]) {
     for x in a[col * dim..].chunks_exact_mut(dim) {
         let x = &mut x[row..row + 2];
@@ -253,7 +288,7 @@ fn reflect_columns2(a: &mut [f64], dim: usize, row: usize, col: usize, v: &[f64;
 /// `x H` for each row `x` of rows `..rows`, columns `col..col+3`, of the
 /// column-major `dim×dim` matrix `a`: `w = X v` into `work`, then
 /// `X ← X − 2 w vᵀ` column by column.
-#[inline]
+#[inline(always)]
 fn reflect_rows3(
     a: &mut [f64],
     dim: usize,
@@ -282,7 +317,7 @@ fn reflect_rows3(
 }
 
 /// [`reflect_rows3`] with a 2-element axis.
-#[inline]
+#[inline(always)]
 fn reflect_rows2(
     a: &mut [f64],
     dim: usize,
