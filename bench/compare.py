@@ -69,12 +69,13 @@ With --dense it does instead the dense linear-algebra comparison of issue 15
 (target 4): seeded dense random systems (A = randn(n, n)/sqrt(n) - I/2,
 B = randn(n, m), Q = I, R = I; numpy's
 default_rng(seed), sizes from --dense-sizes, default 96x4 and 300x30) are
-written to JSON files; scipy.linalg.solve_continuous_are is timed on each
-(timeit, best of --repeats) and `quadlab lqr --system FILE --json` (the whole
-command: CARE, residual, eigenvalues, sampled-data check and scan, margins)
-and `... --no-margins` are timed on the same files in the same run (best of
---repeats runs), with the ratio to SciPy; --baseline BIN times a second
-quadlab binary (e.g. an older build) alongside. Times are CPU time (SciPy:
+written to JSON files; scipy.linalg.solve_continuous_are (timeit) and
+`quadlab lqr --system FILE --json` (the whole command: CARE, residual,
+eigenvalues, sampled-data check and scan, margins) and `... --no-margins` are
+timed on the same files in --repeats interleaved rounds (each round runs each
+once; the best of the rounds is kept, so a machine whose speed drifts during
+the run slows all of them alike), with the ratio to SciPy; --baseline BIN
+times a second quadlab binary (e.g. an older build) in the same rounds. Times are CPU time (SciPy:
 the process's; quadlab: user + system of the child), which a machine shared
 with other builds inflates far less than wall-clock time. SciPy's BLAS threads
 are whatever OPENBLAS_NUM_THREADS says (printed); set it to 1 for a
@@ -473,19 +474,26 @@ def dense_main(args, exe, root):
             path = os.path.join(tmp, f"dense_{n}x{m}.json")
             with open(path, "w") as f:
                 json.dump({"A": a.tolist(), "B": b.tolist(), "Q": q.tolist(), "R": r.tolist()}, f)
-            print(f"dense {n}x{m}: SciPy ...", file=sys.stderr)
             p_sp = scipy.linalg.solve_continuous_are(a, b, q, r)
-            t_sp = best_timeit(lambda: scipy.linalg.solve_continuous_are(a, b, q, r), args.repeats,
-                               timer=time.process_time)
+            sp_timer = timeit.Timer(lambda: scipy.linalg.solve_continuous_are(a, b, q, r),
+                                    timer=time.process_time)
+            number, _ = sp_timer.autorange()
             cmd = [exe, "lqr", "--system", path, "--json"]
-            print(f"dense {n}x{m}: quadlab ...", file=sys.stderr)
             ql = json.loads(run(cmd, root, "quadlab lqr --system"))
-            t_all = best_cpu(cmd, root, args.repeats, "quadlab lqr --system")
-            t_nom = best_cpu(cmd + ["--no-margins"], root, args.repeats, "quadlab lqr --system")
-            t_base = None
-            if args.baseline:
-                print(f"dense {n}x{m}: baseline ...", file=sys.stderr)
-                t_base = best_cpu([args.baseline] + cmd[1:], root, args.repeats, "baseline lqr")
+            # One round times each program once, and the best of the
+            # interleaved rounds is kept: a VM whose speed drifts over the
+            # minutes of a run then slows all of them alike.
+            t_sp = t_all = t_nom = math.inf
+            t_base = math.inf if args.baseline else None
+            print(f"dense {n}x{m}: {args.repeats} interleaved rounds ...", file=sys.stderr)
+            for _ in range(args.repeats):
+                t_sp = min(t_sp, sp_timer.timeit(number) / number)
+                t_all = min(t_all, wall_and_cpu(cmd, root, "quadlab lqr --system")[1])
+                t_nom = min(t_nom, wall_and_cpu(cmd + ["--no-margins"], root,
+                                                "quadlab lqr --system")[1])
+                if args.baseline:
+                    t_base = min(t_base, wall_and_cpu([args.baseline] + cmd[1:], root,
+                                                      "baseline lqr")[1])
             p_ql = np.array(ql["P"])
             rows.append((n, m, t_sp, t_all, t_nom, t_base,
                          care_residual(a, b, q, r, p_sp), care_residual(a, b, q, r, p_ql),
@@ -496,7 +504,7 @@ def dense_main(args, exe, root):
     w(machine_line("--dense", load0, load1))
     w(f"Python {platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}, "
       f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}; best of "
-      f"{args.repeats}, CPU time")
+      f"{args.repeats} interleaved rounds, CPU time")
     w(f"  {'system':<9} {'SciPy CARE':>11} {'quadlab lqr':>12} {'ratio':>7} {'--no-margins':>13} "
       f"{'ratio':>7} {'baseline':>10} {'res SciPy':>10} {'res quadlab':>12} {'dP/|P|':>8}")
     for n, m, t_sp, t_all, t_nom, t_base, r_sp, r_ql, r_own, dp in rows:
