@@ -392,11 +392,6 @@ def best_wall(cmd, cwd, repeats, what):
     return best
 
 
-def best_cpu(cmd, cwd, repeats, what):
-    """Best CPU time (user + system) of `repeats` runs of `cmd`."""
-    return min(wall_and_cpu(cmd, cwd, what)[1] for _ in range(repeats))
-
-
 def best_timeit(fn, repeats, timer=time.perf_counter):
     timer = timeit.Timer(fn, timer=timer)
     number, _ = timer.autorange()

@@ -80,11 +80,6 @@ impl DeltaForm {
         &self.a_cl
     }
 
-    /// Whether the form works in the Schur basis of `A`.
-    pub fn in_schur_basis(&self) -> bool {
-        self.schur.is_some()
-    }
-
     /// `D(T)` at period `t` in the form's basis (similar to `φ₁(A T) A_cl`
     /// by the form's orthogonal `U`).
     ///
@@ -132,7 +127,7 @@ mod tests {
         for n in [SCHUR_BASIS_STATES, 61] {
             let (a, a_cl) = random_loop(n, n as u64);
             let form = DeltaForm::new(&a, &a_cl);
-            assert!(form.in_schur_basis(), "n = {n}");
+            assert!(form.schur.is_some(), "n = {n}");
             let (u, _) = real_schur(a.clone(), f64::EPSILON, 30 * n).unwrap();
             for t in [1e-6, 1e-3, 0.1, 2.0] {
                 let dense = phi1(&(&a * t)).unwrap() * &a_cl;
@@ -148,7 +143,7 @@ mod tests {
         }
         let (a, a_cl) = random_loop(SCHUR_BASIS_STATES - 1, 7);
         let form = DeltaForm::new(&a, &a_cl);
-        assert!(!form.in_schur_basis());
+        assert!(form.schur.is_none());
         assert_eq!(form.loop_matrix(), &a_cl);
         assert_eq!(form.at(0.01).unwrap(), phi1(&(&a * 0.01)).unwrap() * &a_cl);
     }
@@ -157,7 +152,7 @@ mod tests {
     fn overflow_is_an_error() {
         let (a, a_cl) = random_loop(40, 3);
         let form = DeltaForm::new(&(&a + DMatrix::identity(40, 40) * 5.0), &a_cl);
-        assert!(form.in_schur_basis());
+        assert!(form.schur.is_some());
         assert!(form.at(1e3).is_err());
     }
 }

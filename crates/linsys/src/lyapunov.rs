@@ -11,6 +11,7 @@
 use nalgebra::DMatrix;
 
 use super::error::LinalgError;
+use super::quasi_triangular::diagonal_blocks;
 use super::schur;
 use super::validate::{check_finite, check_shape, check_square};
 
@@ -79,23 +80,6 @@ fn real_schur(a: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgEr
     })
 }
 
-/// Diagonal block structure of a quasi-triangular matrix: `(start, size)`.
-fn blocks(t: &DMatrix<f64>) -> Vec<(usize, usize)> {
-    let n = t.nrows();
-    let mut out = Vec::with_capacity(n);
-    let mut i = 0;
-    while i < n {
-        if i + 1 < n && t[(i + 1, i)] != 0.0 {
-            out.push((i, 2));
-            i += 2;
-        } else {
-            out.push((i, 1));
-            i += 1;
-        }
-    }
-    out
-}
-
 /// Solves the `k×k` system `M x = b` (`k ≤ 4`, row-major `M`) by Gaussian
 /// elimination with partial pivoting. Returns `false` if `M` is numerically
 /// singular relative to `scale`.
@@ -146,7 +130,7 @@ pub(crate) fn lyap_unchecked(
     }
     let (u, t) = real_schur(a)?;
     let c = u.transpose() * q * &u;
-    let bl = blocks(&t);
+    let bl = diagonal_blocks(&t);
     let scale = t.norm();
     let mut y = DMatrix::<f64>::zeros(n, n);
     // T Y + Y Tᵀ = C, solved for block columns j from the last, and within a
@@ -216,7 +200,7 @@ pub(crate) fn stein_unchecked(
     }
     let (u, t) = real_schur(a)?;
     let c = u.transpose() * q * &u;
-    let bl = blocks(&t);
+    let bl = diagonal_blocks(&t);
     let scale = 1.0 + t.norm() * t.norm();
     let mut y = DMatrix::<f64>::zeros(n, n);
     let mut w = DMatrix::<f64>::zeros(n, 2);

@@ -1,20 +1,15 @@
-//! Products of upper quasi-triangular matrices — the real Schur form `T`
-//! of a matrix and every polynomial in it — at a sixth of the dense cost.
+//! Upper quasi-triangular matrices — the real Schur form `T` of a matrix
+//! and every polynomial in it: their diagonal blocks, and their products at
+//! about a sixth of the dense cost.
 //!
 //! An upper quasi-triangular matrix is zero below its subdiagonal, and its
 //! subdiagonal is nonzero only inside the 2×2 diagonal blocks of complex
-//! eigenvalue pairs. With `R = U + S` (`U` its upper triangle, `S` its
-//! subdiagonal entries), two such matrices with the same blocks multiply as
-//!
-//! ```text
-//! R₁ R₂ = U₁ U₂ + S₁ U₂ + U₁ S₂        (S₁ S₂ = 0: no two blocks overlap)
-//! ```
-//!
-//! and the product has the same blocks again: `U₁ U₂` is faer's triangular
-//! product (`n³/3` flops instead of `2n³`), the other two terms each add a
-//! multiple of one row or one column per block (`O(n²)`). Sums, scalar
-//! multiples and the identity keep the pattern too, so the Taylor series,
-//! the doublings and the φ₁ of [`super::phi1`] stay in it throughout
+//! eigenvalue pairs ([`diagonal_blocks`]). Two such matrices with the same
+//! blocks multiply into one with the same blocks again, and entry `(i, j)`
+//! of the product needs only the `k` from the block of row `i` to the block
+//! of column `j` (`n³/6` multiply-adds instead of `n³`). Sums, scalar
+//! multiples and the identity keep the blocks too, so the Taylor series, the
+//! doublings and the φ₁ of [`super::phi1`] stay in them throughout
 //! ([`super::delta_form`]).
 
 use nalgebra::DMatrix;
@@ -22,35 +17,58 @@ use nalgebra::DMatrix;
 use faer::linalg::matmul::triangular::{BlockStructure, matmul};
 use faer::{Accum, MatMut, MatRef, Par};
 
-/// The 2×2 diagonal blocks of an upper quasi-triangular matrix: the rows
-/// `j` whose subdiagonal entry `(j + 1, j)` may be nonzero.
+/// The diagonal blocks `(start, size)` of the quasi-triangular `t`, top
+/// to bottom: a 2×2 block wherever the subdiagonal entry `(i + 1, i)` is
+/// nonzero, 1×1 elsewhere (entries below the subdiagonal are not read).
+pub(crate) fn diagonal_blocks(t: &DMatrix<f64>) -> Vec<(usize, usize)> {
+    let n = t.nrows();
+    let mut out = Vec::with_capacity(n);
+    let mut i = 0;
+    while i < n {
+        let size = if i + 1 < n && t[(i + 1, i)] != 0.0 {
+            2
+        } else {
+            1
+        };
+        out.push((i, size));
+        i += size;
+    }
+    out
+}
+
+/// The nonzero pattern of an upper quasi-triangular matrix, for its
+/// products: column `k` may be nonzero down to row `last_row[k]` (the last
+/// row of `k`'s diagonal block).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct BlockPattern {
-    starts: Vec<usize>,
+    last_row: Vec<usize>,
 }
 
 impl BlockPattern {
-    /// The blocks of `t`, or `None` unless `t` is square and upper
-    /// quasi-triangular (exact zeros below the subdiagonal, no two
-    /// consecutive nonzero subdiagonal entries) — what
+    /// The pattern of `t`, or `None` unless `t` is square and upper
+    /// quasi-triangular — exact zeros below each column's diagonal block,
+    /// so also no two consecutive nonzero subdiagonal entries: what
     /// [`super::schur::real_schur`] returns.
     pub(crate) fn of(t: &DMatrix<f64>) -> Option<Self> {
         let n = t.nrows();
         if t.ncols() != n {
             return None;
         }
-        for j in 0..n {
-            if (j + 2..n).any(|i| t[(i, j)] != 0.0) {
+        let mut last_row = vec![0; n];
+        for (start, size) in diagonal_blocks(t) {
+            last_row[start..start + size].fill(start + size - 1);
+        }
+        for (k, &last) in last_row.iter().enumerate() {
+            if (last + 1..n).any(|i| t[(i, k)] != 0.0) {
                 return None;
             }
         }
-        let starts: Vec<usize> = (0..n.saturating_sub(1))
-            .filter(|&j| t[(j + 1, j)] != 0.0)
-            .collect();
-        if starts.windows(2).any(|w| w[1] == w[0] + 1) {
-            return None;
-        }
-        Some(Self { starts })
+        Some(Self { last_row })
+    }
+
+    /// The first rows `j` of the 2×2 blocks (subdiagonal entry `(j + 1, j)`).
+    fn block_starts(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.last_row.len()).filter(|&j| self.last_row[j] == j + 1)
     }
 
     /// `a b` for `a` and `b` upper quasi-triangular with these blocks and
@@ -60,18 +78,21 @@ impl BlockPattern {
     /// has the same bits whatever the instruction set.
     pub(crate) fn product(&self, a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
         let n = a.nrows();
-        let mut last_row: Vec<usize> = (0..n).collect();
-        for &j in &self.starts {
-            last_row[j] = j + 1;
-        }
         let mut c = DMatrix::<f64>::zeros(n, n);
-        quasi_product(a.as_slice(), b.as_slice(), c.as_mut_slice(), n, &last_row);
+        quasi_product(
+            a.as_slice(),
+            b.as_slice(),
+            c.as_mut_slice(),
+            n,
+            &self.last_row,
+        );
         c
     }
 
     /// `a b` for `a` upper quasi-triangular with these blocks and any
-    /// `b` with as many rows: `U b` by faer's triangular product (half the
-    /// dense flops), plus `S b`, one row per block.
+    /// `b` with as many rows: `U b` by faer's triangular product (`U` the
+    /// upper triangle of `a`: half the dense flops), plus each block's
+    /// subdiagonal entry times row `j` of `b` into row `j + 1`.
     pub(crate) fn left_product(&self, a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
         let (n, m) = b.shape();
         let mut c = DMatrix::<f64>::zeros(n, m);
@@ -86,7 +107,7 @@ impl BlockPattern {
             1.0,
             Par::Seq,
         );
-        for &j in &self.starts {
+        for j in self.block_starts() {
             let s = a[(j + 1, j)];
             for k in 0..m {
                 c[(j + 1, k)] += s * b[(j, k)];
@@ -194,7 +215,7 @@ mod tests {
             let pattern = BlockPattern::of(&t).expect("a real Schur form");
             if n >= 17 {
                 assert!(
-                    !pattern.starts.is_empty(),
+                    pattern.block_starts().next().is_some(),
                     "n = {n}: complex pairs expected"
                 );
             }
@@ -223,8 +244,9 @@ mod tests {
             let pattern = BlockPattern::of(&t).unwrap();
             let b = pattern.product(&t, &t);
             let c = pattern.product(&t, &b);
+            // The structure read off `t` itself, not from the pattern.
             let last = |k: usize| {
-                if pattern.starts.contains(&k) {
+                if k + 1 < n && t[(k + 1, k)] != 0.0 {
                     k + 1
                 } else {
                     k
@@ -248,7 +270,11 @@ mod tests {
     #[test]
     fn only_quasi_triangular_matrices_have_a_pattern() {
         let mut t = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 0.0, 0.0, 9.0]);
-        assert_eq!(BlockPattern::of(&t).map(|p| p.starts), Some(vec![0]));
+        assert_eq!(diagonal_blocks(&t), vec![(0, 2), (2, 1)]);
+        assert_eq!(
+            BlockPattern::of(&t).map(|p| p.last_row),
+            Some(vec![1, 1, 2])
+        );
         t[(2, 1)] = 1.0; // two consecutive subdiagonal entries
         assert!(BlockPattern::of(&t).is_none());
         t[(2, 1)] = 0.0;
@@ -256,7 +282,7 @@ mod tests {
         assert!(BlockPattern::of(&t).is_none());
         assert!(BlockPattern::of(&DMatrix::zeros(2, 3)).is_none());
         assert_eq!(
-            BlockPattern::of(&DMatrix::zeros(0, 0)).map(|p| p.starts),
+            BlockPattern::of(&DMatrix::zeros(0, 0)).map(|p| p.last_row),
             Some(vec![])
         );
     }

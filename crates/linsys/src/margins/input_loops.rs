@@ -53,6 +53,7 @@ use super::freqresp::FrequencyResponse;
 use super::system::{LoopSystem, eigenvalues};
 use super::{LoopMargins, MarginOptions, channel_margins, grid, integrator_tolerance};
 use crate::LinalgError;
+use crate::quasi_triangular::diagonal_blocks;
 use crate::schur::real_schur;
 use crate::validate::{check_finite, check_shape, check_square};
 
@@ -168,17 +169,7 @@ impl SharedSchur {
     pub(crate) fn new(acl: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>) -> Option<Self> {
         let n = acl.nrows();
         let (u, s) = real_schur(acl.clone(), f64::EPSILON, 30 * n.max(10))?;
-        let mut blocks = Vec::with_capacity(n);
-        let mut j = 0;
-        while j < n {
-            let size = if j + 1 < n && s[(j + 1, j)] != 0.0 {
-                2
-            } else {
-                1
-            };
-            blocks.push((j, size));
-            j += size;
-        }
+        let blocks = diagonal_blocks(&s);
         let smax = s.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         Some(Self {
             n,
