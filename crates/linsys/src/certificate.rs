@@ -20,12 +20,19 @@
 //!
 //! The sampled-data scan of a continuous design evaluates this at every
 //! period of its grid below the first loss of stability; one Cholesky factorization costs a fraction of
-//! the eigenvalue computation it replaces there.
+//! the eigenvalue computation it replaces there. Built for a
+//! [`DeltaForm`] ([`StabilityCertificate::for_form`]), it also keeps
+//! `X Gₖ` for the form's series terms `Gₖ`, so that wherever `D(T)` is
+//! their weighted sum `X D` is the same weighted sum, without a product.
 
 use nalgebra::DMatrix;
 
+use faer::Par;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
 use faer::linalg::matmul::triangular::{BlockStructure, matmul};
 
+use super::delta_form::{Delta, DeltaForm};
 use super::dense::{BLOCKED_ORDER, product};
 use super::lyapunov::solve_continuous_lyapunov;
 
@@ -37,6 +44,8 @@ const ROUNDING_FACTOR: f64 = 64.0;
 pub struct StabilityCertificate {
     x: DMatrix<f64>,
     x_norm: f64,
+    /// `X Gₖ` for the series terms of the form it was built for.
+    x_terms: Option<Vec<DMatrix<f64>>>,
 }
 
 impl StabilityCertificate {
@@ -54,27 +63,49 @@ impl StabilityCertificate {
         x = (&x + x.transpose()) * 0.5;
         let x_norm = x.norm();
         let delta = ROUNDING_FACTOR * n as f64 * f64::EPSILON * x_norm;
-        positive_definite(&x, delta).then_some(Self { x, x_norm })
+        positive_definite(x.clone(), delta).then_some(Self {
+            x,
+            x_norm,
+            x_terms: None,
+        })
     }
 
-    /// Whether `ρ(I + T d) < 1` is proved by this certificate (`false`
-    /// means "not proved", not "unstable"). `d` must be `n×n`, `t > 0`.
-    pub fn proves_stable(&self, d: &DMatrix<f64>, t: f64) -> bool {
+    /// The certificate of `form`'s loop matrix, with `X Gₖ` for the form's
+    /// series terms (one product each, once): give it only that form's
+    /// [`Delta`]s.
+    pub fn for_form(form: &DeltaForm) -> Option<Self> {
+        let mut certificate = Self::new(form.loop_matrix())?;
+        certificate.x_terms = form
+            .series_terms()
+            .map(|terms| terms.iter().map(|g| product(&certificate.x, g)).collect());
+        Some(certificate)
+    }
+
+    /// Whether `ρ(I + T D) < 1` is proved by this certificate (`false`
+    /// means "not proved", not "unstable"). `D` must be `n×n`, `t > 0`.
+    pub fn proves_stable(&self, delta: &Delta, t: f64) -> bool {
         let n = self.x.nrows();
+        let d = delta.matrix();
         if d.shape() != (n, n) || t.is_nan() || t <= 0.0 {
             return false;
         }
-        let xd = product(&self.x, d);
+        let xd = self
+            .x_terms
+            .as_ref()
+            .and_then(|terms| delta.combine(terms))
+            .unwrap_or_else(|| product(&self.x, d));
         let s = if n >= BLOCKED_ORDER {
             lower_half_of_s(d, &xd, t)
         } else {
             let s = -(&xd + xd.transpose()) - product(&d.transpose(), &xd) * t;
             (&s + s.transpose()) * 0.5
         };
-        let d_norm = d.norm();
-        let delta =
+        // `delta.scale()` bounds `‖D‖` and, for a weighted sum, the terms
+        // `X D` was summed from, whose rounding it carries.
+        let d_norm = delta.scale();
+        let shift =
             ROUNDING_FACTOR * n as f64 * f64::EPSILON * d_norm * self.x_norm * (2.0 + t * d_norm);
-        delta.is_finite() && positive_definite(&s, delta)
+        shift.is_finite() && positive_definite(s, shift)
     }
 }
 
@@ -106,24 +137,38 @@ fn lower_half_of_s(d: &DMatrix<f64>, w: &DMatrix<f64>, t: f64) -> DMatrix<f64> {
 }
 
 /// `s − δ I ≻ 0`, by a Cholesky factorization (faer's blocked `LLᵀ`) of
-/// the lower triangle.
-fn positive_definite(s: &DMatrix<f64>, delta: f64) -> bool {
+/// the lower triangle, in place: `s` is consumed.
+fn positive_definite(mut s: DMatrix<f64>, delta: f64) -> bool {
     let n = s.nrows();
-    let mut shifted = s.clone();
-    for i in 0..n {
-        shifted[(i, i)] -= delta;
+    for j in 0..n {
+        s[(j, j)] -= delta;
+        if !s.column(j).rows_range(j..).iter().all(|v| v.is_finite()) {
+            return false;
+        }
     }
-    if !shifted.iter().all(|v| v.is_finite()) {
-        return false;
-    }
-    faer::MatRef::from_column_major_slice(shifted.as_slice(), n, n)
-        .llt(faer::Side::Lower)
-        .is_ok()
+    let mut scratch = MemBuffer::new(cholesky_in_place_scratch::<f64>(
+        n,
+        Par::Seq,
+        Default::default(),
+    ));
+    cholesky_in_place(
+        faer::MatMut::from_column_major_slice_mut(s.as_mut_slice(), n, n),
+        Default::default(),
+        Par::Seq,
+        MemStack::new(&mut scratch),
+        Default::default(),
+    )
+    .is_ok()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `d` as a [`Delta`] formed outside any [`DeltaForm`].
+    fn plain(d: &DMatrix<f64>) -> Delta {
+        Delta::from(d.clone())
+    }
 
     /// `ẋ = −x` sampled exactly: `M = e^{−T}`, `D = (e^{−T} − 1)/T`;
     /// stable for every T, and the certificate proves it for every T
@@ -133,7 +178,7 @@ mod tests {
         let cert = StabilityCertificate::new(&DMatrix::from_element(1, 1, -1.0)).unwrap();
         for t in [1e-9f64, 1e-3, 1.0, 30.0] {
             let d = DMatrix::from_element(1, 1, (-t).exp_m1() / t);
-            assert!(cert.proves_stable(&d, t), "T = {t}");
+            assert!(cert.proves_stable(&plain(&d), t), "T = {t}");
         }
     }
 
@@ -153,14 +198,14 @@ mod tests {
                 .iter()
                 .map(|z| z.norm())
                 .fold(0.0, f64::max);
-            if cert.proves_stable(&a, t) {
+            if cert.proves_stable(&plain(&a), t) {
                 certified_any = true;
                 assert!(rho < 1.0, "T = {t}: certified, yet ρ = {rho}");
             }
         }
         assert!(certified_any);
         // Short periods are always certified (S → I).
-        assert!(cert.proves_stable(&a, 1e-6));
+        assert!(cert.proves_stable(&plain(&a), 1e-6));
     }
 
     /// From `BLOCKED_ORDER` states on, `S`'s lower half alone (faer's
@@ -188,7 +233,7 @@ mod tests {
                 }
             }
         }
-        assert!(cert.proves_stable(&a, 1e-6) && cert.proves_stable(&a, 0.2));
+        assert!(cert.proves_stable(&plain(&a), 1e-6) && cert.proves_stable(&plain(&a), 0.2));
         let rho = |t: f64| {
             (DMatrix::identity(n, n) + &a * t)
                 .complex_eigenvalues()
@@ -197,11 +242,55 @@ mod tests {
                 .fold(0.0, f64::max)
         };
         for t in [0.2, 0.5, 1.0, 2.0] {
-            if cert.proves_stable(&a, t) {
+            if cert.proves_stable(&plain(&a), t) {
                 assert!(rho(t) < 1.0, "T = {t}");
             }
         }
         assert!(rho(2.0) > 1.0);
+    }
+
+    /// Built for a delta form, the certificate takes `X D` from the
+    /// series terms where it can, and decides as the certificate that
+    /// multiplies `X D` out, at every period of a scan-like grid, proving
+    /// nothing unstable.
+    #[test]
+    fn for_form_decides_as_the_product() {
+        let n = 48;
+        let a = crate::test_matrices::xorshift_matrix(n, n, 21) * (3.0 / (n as f64).sqrt());
+        let a_cl = crate::test_matrices::xorshift_matrix(n, n, 22) / (n as f64).sqrt()
+            - DMatrix::identity(n, n) * 2.0;
+        let form = DeltaForm::new(&a, &a_cl);
+        assert!(form.series_terms().is_some());
+        let with_terms = StabilityCertificate::for_form(&form).unwrap();
+        let multiplied = StabilityCertificate::new(form.loop_matrix()).unwrap();
+        let (mut proved, mut refused) = (0, 0);
+        for i in 0..=100 {
+            let t = 1e-4 * 10f64.powf(i as f64 / 20.0);
+            let delta = form.at(t).unwrap();
+            let plain_delta = plain(delta.matrix());
+            let decision = with_terms.proves_stable(&delta, t);
+            assert_eq!(
+                decision,
+                multiplied.proves_stable(&plain_delta, t),
+                "T = {t}"
+            );
+            let m = DMatrix::identity(n, n) + delta.matrix() * t;
+            let rho = m
+                .complex_eigenvalues()
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max);
+            if decision {
+                proved += 1;
+                assert!(rho < 1.0, "T = {t}: certified, yet ρ = {rho}");
+            } else {
+                refused += 1;
+            }
+        }
+        assert!(
+            proved > 20 && refused > 0,
+            "{proved} proved, {refused} refused"
+        );
     }
 
     #[test]
@@ -209,8 +298,8 @@ mod tests {
         assert!(StabilityCertificate::new(&DMatrix::from_element(1, 1, 0.5)).is_none());
         assert!(StabilityCertificate::new(&DMatrix::zeros(0, 0)).is_none());
         let cert = StabilityCertificate::new(&DMatrix::from_element(1, 1, -1.0)).unwrap();
-        assert!(!cert.proves_stable(&DMatrix::zeros(2, 2), 1.0));
-        assert!(!cert.proves_stable(&DMatrix::from_element(1, 1, -1.0), 0.0));
-        assert!(!cert.proves_stable(&DMatrix::from_element(1, 1, f64::NAN), 1.0));
+        assert!(!cert.proves_stable(&plain(&DMatrix::zeros(2, 2)), 1.0));
+        assert!(!cert.proves_stable(&plain(&DMatrix::from_element(1, 1, -1.0)), 0.0));
+        assert!(!cert.proves_stable(&plain(&DMatrix::from_element(1, 1, f64::NAN)), 1.0));
     }
 }

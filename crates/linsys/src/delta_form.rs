@@ -21,12 +21,27 @@
 //! form stays in the given basis with dense products — which leaves the
 //! scans of the small loops quadlab reports (the 12-state quadrotor, its
 //! loops with motor lag and delay) the same bits as before.
+//!
+//! In the Schur basis the form also keeps the terms of the series
+//! `D(T) = Σₖ cₖ θᵏ Gₖ`, `Gₖ = (R/ρ)ᵏ Uᵀ A_cl U`, `ρ = ‖R‖₁`, `θ = ρ T`,
+//! `cₖ = 1/(k+1)!`: the Taylor series of `φ₁(R T)` times `Uᵀ A_cl U`, with
+//! the powers of `R` taken once for all periods instead of once per period.
+//! Up to `θ = 2` ([`SERIES_REACH`]) `D(T)` is the weighted sum of these
+//! `n×n` terms, without a product, truncated where [`super::phi1`]
+//! truncates its series (the remainder below half a unit roundoff); and any
+//! `L D(T)` is the same weighted sum of the terms `L Gₖ` ([`Delta::combine`]),
+//! which the stability certificate uses for its `X D`. At `θ ≤ 2` no term
+//! is larger than 4/3 of the sum's first (`2ᵏ/(k+1)!`), so the sum loses no
+//! more to cancellation than the two doublings `φ₁` would need there. On
+//! the scans' loops this covers the whole scan (96 states: `ρ = 9.2`, the
+//! limit at 156 ms, `θ = 1.43`). Beyond it, `φ₁` is scaled and squared as
+//! before.
 
 use nalgebra::DMatrix;
 
 use super::dense::product;
 use super::error::LinalgError;
-use super::phi1::{phi1, phi1_with};
+use super::phi1::{coef, phi1, phi1_with, series_degree};
 use super::quasi_triangular::BlockPattern;
 use super::schur::real_schur;
 
@@ -46,6 +61,111 @@ pub struct DeltaForm {
     a_cl: DMatrix<f64>,
     /// The blocks of `R` in the Schur basis; `None` in the given basis.
     schur: Option<BlockPattern>,
+    /// The series terms, in the Schur basis; `None` in the given basis.
+    series: Option<Series>,
+}
+
+/// Largest `θ = ‖R‖₁ T` at which the form sums the series of `D(T)` (see
+/// the module documentation).
+pub const SERIES_REACH: f64 = 2.0;
+/// The degree [`series_degree`] gives at `θ` = [`SERIES_REACH`]:
+/// `2·2²³/24! ≈ 2.7e-17 ≤ 2⁻⁵⁴`.
+const SERIES_DEGREE: usize = 22;
+
+/// `Gₖ = (R/ρ)ᵏ Ã_cl` for `k = 0..=SERIES_DEGREE` (only `G₀` when `R = 0`),
+/// with `ρ = ‖R‖₁` and their Frobenius norms.
+#[derive(Debug, Clone)]
+struct Series {
+    rho: f64,
+    terms: Vec<DMatrix<f64>>,
+    norms: Vec<f64>,
+}
+
+impl Series {
+    fn new(r: &DMatrix<f64>, a_cl: &DMatrix<f64>, pattern: &BlockPattern) -> Self {
+        let rho = one_norm(r);
+        let mut terms = vec![a_cl.clone()];
+        if rho > 0.0 {
+            let scaled = r / rho;
+            for _ in 0..SERIES_DEGREE {
+                let next = pattern.left_product(&scaled, terms.last().expect("G₀ is there"));
+                terms.push(next);
+            }
+        }
+        let norms = terms.iter().map(|g| g.norm()).collect();
+        Self { rho, terms, norms }
+    }
+
+    /// The weights `cₖ θᵏ` of the terms at period `t`, `θ = ρ t`, to the
+    /// degree whose remainder is below half a unit roundoff; `None` beyond
+    /// [`SERIES_REACH`], where `φ₁` is scaled and squared instead.
+    fn weights(&self, t: f64) -> Option<Vec<f64>> {
+        let theta = self.rho * t;
+        if theta.is_nan() || theta > SERIES_REACH {
+            return None;
+        }
+        let q = series_degree(theta, SERIES_DEGREE);
+        let mut power = 1.0;
+        let weights: Vec<f64> = (0..=q)
+            .map(|k| {
+                let w = coef(k) * power;
+                power *= theta;
+                w
+            })
+            .collect();
+        (weights.len() <= self.terms.len()).then_some(weights)
+    }
+}
+
+/// `D(T)` at one period, as [`DeltaForm::at`] formed it.
+#[derive(Debug, Clone)]
+pub struct Delta {
+    matrix: DMatrix<f64>,
+    /// The series weights, where `D(T)` is the weighted sum of the form's
+    /// terms.
+    weights: Option<Vec<f64>>,
+    /// A bound on `‖D‖_F` and on the terms it was summed from,
+    /// `max(‖D‖_F, Σₖ wₖ ‖Gₖ‖_F)`: the scale of its rounding errors.
+    scale: f64,
+}
+
+impl Delta {
+    /// `D(T)`.
+    pub fn matrix(&self) -> &DMatrix<f64> {
+        &self.matrix
+    }
+
+    /// `D(T)`, by value.
+    pub fn into_matrix(self) -> DMatrix<f64> {
+        self.matrix
+    }
+
+    /// The scale of `D`'s rounding errors: `‖D‖_F`, or the larger sum of
+    /// the norms of the terms it was summed from.
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// `L D(T)` as the weighted sum of `terms[k] = L Gₖ`, the form's terms
+    /// multiplied by any `L` (see [`DeltaForm::series_terms`]); `None` where
+    /// `D(T)` is no such sum (beyond the series, or in the given basis) or
+    /// `terms` is too short.
+    pub fn combine(&self, terms: &[DMatrix<f64>]) -> Option<DMatrix<f64>> {
+        let weights = self.weights.as_ref()?;
+        (weights.len() <= terms.len()).then(|| weighted_sum(weights, terms))
+    }
+}
+
+impl From<DMatrix<f64>> for Delta {
+    /// A `D` formed elsewhere: no series, its own norm as its scale.
+    fn from(matrix: DMatrix<f64>) -> Self {
+        let scale = matrix.norm();
+        Self {
+            matrix,
+            weights: None,
+            scale,
+        }
+    }
 }
 
 impl DeltaForm {
@@ -57,6 +177,7 @@ impl DeltaForm {
             a: a.clone(),
             a_cl: a_cl.clone(),
             schur: None,
+            series: None,
         };
         if n < SCHUR_BASIS_STATES {
             return given();
@@ -67,8 +188,10 @@ impl DeltaForm {
         let Some(pattern) = BlockPattern::of(&r) else {
             return given();
         };
+        let a_cl = product(&u.transpose(), &product(a_cl, &u));
         Self {
-            a_cl: product(&u.transpose(), &product(a_cl, &u)),
+            series: Some(Series::new(&r, &a_cl, &pattern)),
+            a_cl,
             a: r,
             schur: Some(pattern),
         }
@@ -80,21 +203,73 @@ impl DeltaForm {
         &self.a_cl
     }
 
+    /// The series terms `Gₖ` (see the module documentation), in the Schur
+    /// basis; multiplied by any `L`, [`Delta::combine`] turns them into
+    /// `L D(T)` wherever `D(T)` is their weighted sum.
+    pub fn series_terms(&self) -> Option<&[DMatrix<f64>]> {
+        self.series.as_ref().map(|s| s.terms.as_slice())
+    }
+
     /// `D(T)` at period `t` in the form's basis (similar to `φ₁(A T) A_cl`
     /// by the form's orthogonal `U`).
     ///
     /// # Errors
     /// As [`phi1`] (a `φ₁(A T)` that overflows).
-    pub fn at(&self, t: f64) -> Result<DMatrix<f64>, LinalgError> {
+    pub fn at(&self, t: f64) -> Result<Delta, LinalgError> {
+        if let Some(series) = &self.series
+            && let Some(weights) = series.weights(t)
+        {
+            let matrix = weighted_sum(&weights, &series.terms);
+            let bound: f64 = weights.iter().zip(&series.norms).map(|(w, g)| w * g).sum();
+            let scale = matrix.norm().max(bound);
+            return if matrix.iter().all(|v| v.is_finite()) {
+                Ok(Delta {
+                    matrix,
+                    weights: Some(weights),
+                    scale,
+                })
+            } else {
+                Err(LinalgError::NonFinite {
+                    matrix: "e^M or φ₁(M)",
+                })
+            };
+        }
         let m = &self.a * t;
-        match &self.schur {
-            None => Ok(phi1(&m)? * &self.a_cl),
+        let matrix = match &self.schur {
+            None => phi1(&m)? * &self.a_cl,
             Some(pattern) => {
                 let f = phi1_with(&m, &|x, y| pattern.product(x, y))?;
-                Ok(pattern.left_product(&f, &self.a_cl))
+                pattern.left_product(&f, &self.a_cl)
+            }
+        };
+        Ok(Delta::from(matrix))
+    }
+}
+
+/// The largest column sum of `|m|`.
+fn one_norm(m: &DMatrix<f64>) -> f64 {
+    m.column_iter().map(|c| c.lp_norm(1)).fold(0.0, f64::max)
+}
+
+/// Entries summed per pass of [`weighted_sum`]: a slice of the result that
+/// stays in the L1 cache while every term is added to it.
+const SUM_CHUNK: usize = 512;
+
+/// `Σₖ wₖ termsₖ`, each entry summed from the highest `k` down (the
+/// smallest terms first); `weights` no longer than `terms`.
+fn weighted_sum(weights: &[f64], terms: &[DMatrix<f64>]) -> DMatrix<f64> {
+    let (rows, cols) = terms[0].shape();
+    let mut sum = DMatrix::<f64>::zeros(rows, cols);
+    for (c, chunk) in sum.as_mut_slice().chunks_mut(SUM_CHUNK).enumerate() {
+        let start = c * SUM_CHUNK;
+        for (w, term) in weights.iter().zip(terms).rev() {
+            let part = &term.as_slice()[start..start + chunk.len()];
+            for (s, v) in chunk.iter_mut().zip(part) {
+                *s += w * v;
             }
         }
     }
+    sum
 }
 
 #[cfg(test)]
@@ -120,7 +295,8 @@ mod tests {
     }
 
     /// In the Schur basis, `U D̃ Uᵀ` is the dense `φ₁(A T) A_cl` to
-    /// rounding, at short and long periods (no doubling, many); below the
+    /// rounding, at short and long periods (the series summed up to its
+    /// reach, then many doublings); below the
     /// threshold the form is the dense product to the bit.
     #[test]
     fn schur_basis_is_the_dense_delta_form() {
@@ -129,15 +305,17 @@ mod tests {
             let form = DeltaForm::new(&a, &a_cl);
             assert!(form.schur.is_some(), "n = {n}");
             let (u, _) = real_schur(a.clone(), f64::EPSILON, 30 * n).unwrap();
-            for t in [1e-6, 1e-3, 0.1, 2.0] {
+            // Summed (θ = ρT ≤ 2: the first five), and scaled and squared.
+            let rho = form.series.as_ref().unwrap().rho;
+            for t in [1e-6, 1e-3, 0.1, 1.5 / rho, 1.99 / rho, 2.0] {
                 let dense = phi1(&(&a * t)).unwrap() * &a_cl;
-                let back = &u * form.at(t).unwrap() * u.transpose();
+                let back = &u * form.at(t).unwrap().into_matrix() * u.transpose();
                 let err = (&back - &dense).amax() / dense.amax();
                 assert!(err <= 1e-12, "n = {n}, T = {t}: {err:e}");
                 // The same spectral radius of I + T D.
                 let id = DMatrix::<f64>::identity(n, n);
                 let rho_dense = spectral_radius(&(&id + &dense * t));
-                let rho_form = spectral_radius(&(&id + form.at(t).unwrap() * t));
+                let rho_form = spectral_radius(&(&id + form.at(t).unwrap().into_matrix() * t));
                 assert!((rho_form - rho_dense).abs() <= 1e-12 * rho_dense, "T = {t}");
             }
         }
@@ -145,7 +323,51 @@ mod tests {
         let form = DeltaForm::new(&a, &a_cl);
         assert!(form.schur.is_none());
         assert_eq!(form.loop_matrix(), &a_cl);
-        assert_eq!(form.at(0.01).unwrap(), phi1(&(&a * 0.01)).unwrap() * &a_cl);
+        assert_eq!(
+            form.at(0.01).unwrap().into_matrix(),
+            phi1(&(&a * 0.01)).unwrap() * &a_cl
+        );
+    }
+
+    /// At short periods `D(T)` is the weighted sum of the series terms (and
+    /// is the dense product to rounding, above); `combine` turns the terms
+    /// multiplied by any `L` into `L D(T)`. Beyond `‖R T‖₁ = 1/2`, `φ₁` is
+    /// scaled and squared and there is no sum to combine.
+    #[test]
+    fn series_terms_combine_into_any_left_multiple() {
+        let n = 40;
+        let (a, a_cl) = random_loop(n, 11);
+        let form = DeltaForm::new(&a, &a_cl);
+        let rho = form.series.as_ref().unwrap().rho;
+        let l = xorshift_matrix(n, n, 5);
+        let l_terms: Vec<_> = form
+            .series_terms()
+            .unwrap()
+            .iter()
+            .map(|g| &l * g)
+            .collect();
+        for t in [1e-6, 1e-3, 0.2 / rho, 1.9 / rho] {
+            let delta = form.at(t).unwrap();
+            assert!(delta.weights.is_some(), "T = {t}");
+            let want = &l * delta.matrix();
+            let got = delta.combine(&l_terms).unwrap();
+            assert!((&got - &want).amax() <= 1e-13 * want.amax(), "T = {t}");
+            assert!(delta.scale() >= delta.matrix().norm());
+            assert!(
+                delta
+                    .combine(&l_terms[..delta.weights.as_ref().unwrap().len() - 1])
+                    .is_none()
+            );
+        }
+        let beyond = form.at(2.1 / rho).unwrap();
+        assert!(beyond.weights.is_none() && beyond.combine(&l_terms).is_none());
+        assert_eq!(beyond.scale(), beyond.matrix().norm());
+    }
+
+    /// The series' degree at its reach is the one the terms are kept to.
+    #[test]
+    fn series_degree_at_the_reach() {
+        assert_eq!(series_degree(SERIES_REACH, 100), SERIES_DEGREE);
     }
 
     #[test]

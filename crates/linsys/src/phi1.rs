@@ -91,7 +91,7 @@ fn phi_functions(
     };
     let x = m * 2f64.powi(-s);
     let theta = norm1 * 2f64.powi(-s);
-    let q = series_degree(theta);
+    let q = series_degree(theta, MAX_DEGREE);
     let mut f = if n >= PATERSON_STOCKMEYER_ORDER {
         series_paterson_stockmeyer(&x, q, mul)
     } else {
@@ -153,7 +153,7 @@ fn phi_functions(
 pub const PATERSON_STOCKMEYER_ORDER: usize = 32;
 
 /// The Taylor coefficient `c_k = 1/(k+1)!` of `φ₁`.
-fn coef(k: usize) -> f64 {
+pub(crate) fn coef(k: usize) -> f64 {
     1.0 / factorial(k + 1)
 }
 
@@ -213,18 +213,21 @@ fn series_paterson_stockmeyer(x: &DMatrix<f64>, q: usize, mul: &Product<'_>) -> 
     f
 }
 
-/// The smallest degree `q` with `2 θ^{q+1}/(q+2)! ≤ 2⁻⁵⁴` (the series
-/// remainder bound for `‖X‖₁ = θ ≤ 1/2`), at most [`MAX_DEGREE`].
-fn series_degree(theta: f64) -> usize {
+/// The smallest degree `q` with `2 θ^{q+1}/(q+2)! ≤ 2⁻⁵⁴`, at most
+/// `max_degree`: the series remainder `Σ_{k>q} θᵏ/(k+1)!` is below
+/// `θ^{q+1}/(q+2)! · 1/(1 − θ/(q+3))`, so this bounds it wherever
+/// `θ ≤ (q+3)/2` — for [`phi1`]'s `θ ≤ 1/2` (at most [`MAX_DEGREE`]) and for
+/// the delta form's `θ ≤ 2` alike.
+pub(crate) fn series_degree(theta: f64, max_degree: usize) -> usize {
     let target = f64::EPSILON / 4.0;
     let mut bound = 2.0 * theta / 2.0; // q = 0: 2 θ / 2!
-    for q in 0..MAX_DEGREE {
+    for q in 0..max_degree {
         if bound <= target {
             return q;
         }
         bound *= theta / (q + 3) as f64;
     }
-    MAX_DEGREE
+    max_degree
 }
 
 fn factorial(k: usize) -> f64 {

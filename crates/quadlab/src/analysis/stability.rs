@@ -529,13 +529,13 @@ pub fn max_stable_period(
     // Periods the Lyapunov certificate proves stable need no eigenvalues;
     // it proves nothing unstable, so the scan decides exactly as with ρ.
     // It is built in the form's basis, where D(T) is.
-    let certificate = StabilityCertificate::new(form.loop_matrix());
+    let certificate = StabilityCertificate::for_form(&form);
     first_loss_of_stability(|t| {
         let d = form.at(t)?;
         if certificate.as_ref().is_some_and(|c| c.proves_stable(&d, t)) {
             return Ok(true);
         }
-        Ok(delta_spectral_radius(&d, t)? < 1.0)
+        Ok(delta_spectral_radius(d.matrix(), t)? < 1.0)
     })
 }
 
