@@ -37,6 +37,7 @@ mod discretize;
 mod eigen;
 mod error;
 mod expm;
+mod hessenberg;
 mod lyapunov;
 pub mod margins;
 mod phi1;

@@ -11,9 +11,10 @@
 //! does, and it accumulates `U` even where only eigenvalues are wanted
 //! (`Schur::try_new` is the only entry point with an iteration budget).
 //!
-//! [`real_schur`] is the same algorithm, step for step: the Hessenberg
-//! reduction, the Householder axes and the Givens rotations of 2×2 blocks
-//! are nalgebra's own functions; the reflections are applied here with the
+//! [`real_schur`] is the same algorithm, step for step: the Householder
+//! axes and the Givens rotations of 2×2 blocks are nalgebra's own
+//! functions, the Hessenberg reduction is nalgebra's rewritten to the bit
+//! ([`super::hessenberg`]); the reflections are applied here with the
 //! floating-point operations nalgebra performs, in its order (for a column
 //! `x` and axis `v`: `f = −2 ((v₀x₀ + v₁x₁) + v₂x₂)`, `xᵢ ← f vᵢ + xᵢ`; for a
 //! row: `w = (x₀v₀ + x₁v₁) + x₂v₂`, `xⱼ ← (−2vⱼ) w + xⱼ`), on contiguous
@@ -26,7 +27,9 @@
 
 use nalgebra::linalg::givens::GivensRotation;
 use nalgebra::linalg::householder::reflection_axis_mut;
-use nalgebra::{Complex, Const, DMatrix, DVector, Dyn, Hessenberg, Schur, Vector2, Vector3};
+use nalgebra::{Complex, Const, DMatrix, Dyn, Schur, Vector2, Vector3};
+
+use super::hessenberg::hessenberg;
 
 /// The real Schur form `(U, T)` of the square `m`, `m = U T Uᵀ`; `None` when
 /// the Francis iteration has not converged after `max_iterations` steps
@@ -101,14 +104,7 @@ fn decompose_body(
     if amax != 0.0 {
         m.unscale_mut(amax);
     }
-    let mut work = DVector::zeros(dim);
-    let hess = Hessenberg::new_with_workspace(m, &mut work);
-    let (mut u, mut t) = if want_u {
-        let (u, h) = hess.unpack();
-        (Some(u), h)
-    } else {
-        (None, hess.unpack_h())
-    };
+    let (mut u, mut t) = hessenberg(m, want_u);
     let mut work = vec![0.0; dim];
     let mut iterations = 0;
     let (mut start, mut end) = delimit_subproblem(&mut t, eps, dim - 1);
