@@ -1,79 +1,61 @@
 //! The delta form `D(T) = φ₁(A T) A_cl` of one continuous loop, for every
-//! period of a sampled-data scan, in a basis where it is cheap.
+//! period of a sampled-data scan.
 //!
 //! A continuous loop `ẋ = A x + B u`, `u = −K x` run through a zero-order
 //! hold at period `T` is `x[k+1] = (I + T D(T)) x[k]` with
 //! `D(T) = φ₁(A T) A_cl`, `A_cl = A − B K` (see [`super::phi1`]). A scan
-//! over periods needs `D(T)` at a hundred periods, each a dense `φ₁` (a
-//! dozen `n×n` products at the longer periods) and one more product.
+//! over periods needs `D(T)` at a hundred periods; alone, each is a dense
+//! `φ₁` (a dozen `n×n` products at the longer periods) and one more
+//! product.
 //!
-//! Any orthogonal change of basis `x = U z` gives `Uᵀ D(T) U =
-//! φ₁(Uᵀ A U · T) · Uᵀ A_cl U`: the same eigenvalues, and the same
-//! Lyapunov certificates (`Uᵀ X U` for `X`, congruent, so
-//! [`super::StabilityCertificate`] built on `Uᵀ A_cl U` proves exactly
-//! what it proves on `A_cl`, up to rounding). From [`SCHUR_BASIS_STATES`]
-//! states on, the form takes `U` from the real Schur form `A = U R Uᵀ`
-//! (once, [`super::schur::real_schur`]): `R` is upper quasi-triangular, and
-//! so is every power and polynomial of it, so `φ₁(R T)` costs products of
-//! quasi-triangular matrices (a sixth of the dense flops,
-//! [`super::quasi_triangular`]) and `φ₁(R T) · Uᵀ A_cl U` half a dense
-//! product. Below it, or when the Schur iteration does not converge, the
-//! form stays in the given basis with dense products — which leaves the
-//! scans of the small loops quadlab reports (the 12-state quadrotor, its
-//! loops with motor lag and delay) the same bits as before.
-//!
-//! In the Schur basis the form also keeps the terms of the series
-//! `D(T) = Σₖ cₖ θᵏ Gₖ`, `Gₖ = (R/ρ)ᵏ Uᵀ A_cl U`, `ρ = ‖R‖₁`, `θ = ρ T`,
-//! `cₖ = 1/(k+1)!`: the Taylor series of `φ₁(R T)` times `Uᵀ A_cl U`, with
-//! the powers of `R` taken once for all periods instead of once per period.
-//! Up to `θ = 2` ([`SERIES_REACH`]) `D(T)` is the weighted sum of these
-//! `n×n` terms, without a product, truncated where [`super::phi1`]
-//! truncates its series (the remainder below half a unit roundoff); and any
-//! `L D(T)` is the same weighted sum of the terms `L Gₖ` ([`Delta::combine`]),
-//! which the stability certificate uses for its `X D`. At `θ ≤ 2` no term
-//! is larger than 4/3 of the sum's first (`2ᵏ/(k+1)!`), so the sum loses no
-//! more to cancellation than the two doublings `φ₁` would need there. On
-//! the scans' loops this covers the whole scan (96 states: `ρ = 9.2`, the
-//! limit at 156 ms, `θ = 1.43`). Beyond it, `φ₁` is scaled and squared as
-//! before.
+//! From [`SERIES_STATES`] states on, the form keeps the terms of the series
+//! `D(T) = Σₖ cₖ θᵏ Gₖ`, `Gₖ = (A/ρ)ᵏ A_cl`, `ρ = ‖A‖₁`, `θ = ρ T`,
+//! `cₖ = 1/(k+1)!`: the Taylor series of `φ₁(A T)` times `A_cl`, with the
+//! powers of `A` taken once for all periods ([`SERIES_DEGREE`] products)
+//! instead of once per period. Up to `θ = 2` ([`SERIES_REACH`]) `D(T)` is
+//! the weighted sum of these `n×n` terms, without a product, truncated
+//! where [`super::phi1`] truncates its series (the remainder below half a
+//! unit roundoff); and any `L D(T)` is the same weighted sum of the terms
+//! `L Gₖ` ([`Delta::combine`]), which the stability certificate uses for
+//! its `X D`. `‖(A/ρ)ᵏ‖₁ ≤ 1`, and at `θ ≤ 2` no weight is larger than 4/3
+//! of the first (`2ᵏ/(k+1)!`), so the sum loses no more to cancellation
+//! than the two doublings `φ₁` would need there. On the scans' loops this
+//! covers the whole scan (96 states: `ρ = 10.1`, the limit at 156 ms,
+//! `θ = 1.58`). Beyond it, and below [`SERIES_STATES`] states, `D(T)` is
+//! `φ₁(A T)` (scaled and squared) times `A_cl` — which leaves the scans of
+//! the small loops quadlab reports (the 12-state quadrotor, its loops with
+//! motor lag and delay) the same bits as before.
 
 use nalgebra::DMatrix;
 
 use super::dense::product;
 use super::error::LinalgError;
-use super::phi1::{coef, phi1, phi1_with, series_degree};
-use super::quasi_triangular::BlockPattern;
-use super::schur::real_schur;
+use super::phi1::{coef, phi1, series_degree};
 
-/// Systems with at least this many states are scanned in the Schur basis
-/// of `A` (see the module documentation). The same order as the other
-/// dense thresholds ([`super::phi1::PATERSON_STOCKMEYER_ORDER`],
+/// Systems with at least this many states keep the series terms (see the
+/// module documentation). The same order as the other dense thresholds
+/// ([`super::phi1::PATERSON_STOCKMEYER_ORDER`],
 /// [`super::margins::SHARED_SCHUR_STATES`]).
-pub const SCHUR_BASIS_STATES: usize = 32;
+pub const SERIES_STATES: usize = 32;
 
-/// `D(T) = φ₁(A T) A_cl` of one loop at any period, in the basis chosen
-/// once by [`DeltaForm::new`].
+/// `D(T) = φ₁(A T) A_cl` of one loop at any period.
 #[derive(Debug, Clone)]
 pub struct DeltaForm {
-    /// `A` in the form's basis (`R`, quasi-triangular, in the Schur basis).
     a: DMatrix<f64>,
-    /// `A_cl` in the form's basis.
     a_cl: DMatrix<f64>,
-    /// The blocks of `R` in the Schur basis; `None` in the given basis.
-    schur: Option<BlockPattern>,
-    /// The series terms, in the Schur basis; `None` in the given basis.
+    /// The series terms, from [`SERIES_STATES`] states on.
     series: Option<Series>,
 }
 
-/// Largest `θ = ‖R‖₁ T` at which the form sums the series of `D(T)` (see
+/// Largest `θ = ‖A‖₁ T` at which the form sums the series of `D(T)` (see
 /// the module documentation).
 pub const SERIES_REACH: f64 = 2.0;
 /// The degree [`series_degree`] gives at `θ` = [`SERIES_REACH`]:
 /// `2·2²³/24! ≈ 2.7e-17 ≤ 2⁻⁵⁴`.
 const SERIES_DEGREE: usize = 22;
 
-/// `Gₖ = (R/ρ)ᵏ Ã_cl` for `k = 0..=SERIES_DEGREE` (only `G₀` when `R = 0`),
-/// with `ρ = ‖R‖₁` and their Frobenius norms.
+/// `Gₖ = (A/ρ)ᵏ A_cl` for `k = 0..=SERIES_DEGREE` (only `G₀` when `A = 0`),
+/// with `ρ = ‖A‖₁` and their Frobenius norms.
 #[derive(Debug, Clone)]
 struct Series {
     rho: f64,
@@ -82,13 +64,13 @@ struct Series {
 }
 
 impl Series {
-    fn new(r: &DMatrix<f64>, a_cl: &DMatrix<f64>, pattern: &BlockPattern) -> Self {
-        let rho = one_norm(r);
+    fn new(a: &DMatrix<f64>, a_cl: &DMatrix<f64>) -> Self {
+        let rho = one_norm(a);
         let mut terms = vec![a_cl.clone()];
         if rho > 0.0 {
-            let scaled = r / rho;
+            let scaled = a / rho;
             for _ in 0..SERIES_DEGREE {
-                let next = pattern.left_product(&scaled, terms.last().expect("G₀ is there"));
+                let next = product(&scaled, terms.last().expect("G₀ is there"));
                 terms.push(next);
             }
         }
@@ -172,46 +154,27 @@ impl DeltaForm {
     /// The delta form of the loop with open-loop matrix `a` and closed-loop
     /// matrix `a_cl` (both `n×n` and finite: the caller checks).
     pub fn new(a: &DMatrix<f64>, a_cl: &DMatrix<f64>) -> Self {
-        let n = a.nrows();
-        let given = || Self {
+        Self {
+            series: (a.nrows() >= SERIES_STATES).then(|| Series::new(a, a_cl)),
             a: a.clone(),
             a_cl: a_cl.clone(),
-            schur: None,
-            series: None,
-        };
-        if n < SCHUR_BASIS_STATES {
-            return given();
-        }
-        let Some((u, r)) = real_schur(a.clone(), f64::EPSILON, 30 * n.max(10)) else {
-            return given();
-        };
-        let Some(pattern) = BlockPattern::of(&r) else {
-            return given();
-        };
-        let a_cl = product(&u.transpose(), &product(a_cl, &u));
-        Self {
-            series: Some(Series::new(&r, &a_cl, &pattern)),
-            a_cl,
-            a: r,
-            schur: Some(pattern),
         }
     }
 
-    /// `A_cl` in the form's basis: build the stability certificate on this
-    /// matrix, so that it lives in the same basis as [`DeltaForm::at`].
+    /// `A_cl`, the loop matrix the stability certificate is built on.
     pub fn loop_matrix(&self) -> &DMatrix<f64> {
         &self.a_cl
     }
 
-    /// The series terms `Gₖ` (see the module documentation), in the Schur
-    /// basis; multiplied by any `L`, [`Delta::combine`] turns them into
-    /// `L D(T)` wherever `D(T)` is their weighted sum.
+    /// The series terms `Gₖ` (see the module documentation), from
+    /// [`SERIES_STATES`] states on; multiplied by any `L`,
+    /// [`Delta::combine`] turns them into `L D(T)` wherever `D(T)` is their
+    /// weighted sum.
     pub fn series_terms(&self) -> Option<&[DMatrix<f64>]> {
         self.series.as_ref().map(|s| s.terms.as_slice())
     }
 
-    /// `D(T)` at period `t` in the form's basis (similar to `φ₁(A T) A_cl`
-    /// by the form's orthogonal `U`).
+    /// `D(T)` at period `t`.
     ///
     /// # Errors
     /// As [`phi1`] (a `φ₁(A T)` that overflows).
@@ -234,15 +197,7 @@ impl DeltaForm {
                 })
             };
         }
-        let m = &self.a * t;
-        let matrix = match &self.schur {
-            None => phi1(&m)? * &self.a_cl,
-            Some(pattern) => {
-                let f = phi1_with(&m, &|x, y| pattern.product(x, y))?;
-                pattern.left_product(&f, &self.a_cl)
-            }
-        };
-        Ok(Delta::from(matrix))
+        Ok(Delta::from(phi1(&(&self.a * t))? * &self.a_cl))
     }
 }
 
@@ -294,34 +249,32 @@ mod tests {
             .fold(0.0, f64::max)
     }
 
-    /// In the Schur basis, `U D̃ Uᵀ` is the dense `φ₁(A T) A_cl` to
-    /// rounding, at short and long periods (the series summed up to its
-    /// reach, then many doublings); below the
-    /// threshold the form is the dense product to the bit.
+    /// From [`SERIES_STATES`] states on, `D(T)` is the dense
+    /// `φ₁(A T) A_cl` to rounding, at short and long periods (the series
+    /// summed up to its reach, then many doublings), with the same
+    /// spectral radius of `I + T D`; below it, the dense product to the bit.
     #[test]
-    fn schur_basis_is_the_dense_delta_form() {
-        for n in [SCHUR_BASIS_STATES, 61] {
+    fn series_is_the_dense_delta_form() {
+        for n in [SERIES_STATES, 61] {
             let (a, a_cl) = random_loop(n, n as u64);
             let form = DeltaForm::new(&a, &a_cl);
-            assert!(form.schur.is_some(), "n = {n}");
-            let (u, _) = real_schur(a.clone(), f64::EPSILON, 30 * n).unwrap();
             // Summed (θ = ρT ≤ 2: the first five), and scaled and squared.
             let rho = form.series.as_ref().unwrap().rho;
             for t in [1e-6, 1e-3, 0.1, 1.5 / rho, 1.99 / rho, 2.0] {
                 let dense = phi1(&(&a * t)).unwrap() * &a_cl;
-                let back = &u * form.at(t).unwrap().into_matrix() * u.transpose();
-                let err = (&back - &dense).amax() / dense.amax();
+                let delta = form.at(t).unwrap();
+                assert_eq!(delta.weights.is_some(), t * rho <= SERIES_REACH);
+                let err = (delta.matrix() - &dense).amax() / dense.amax();
                 assert!(err <= 1e-12, "n = {n}, T = {t}: {err:e}");
-                // The same spectral radius of I + T D.
                 let id = DMatrix::<f64>::identity(n, n);
                 let rho_dense = spectral_radius(&(&id + &dense * t));
-                let rho_form = spectral_radius(&(&id + form.at(t).unwrap().into_matrix() * t));
+                let rho_form = spectral_radius(&(&id + delta.into_matrix() * t));
                 assert!((rho_form - rho_dense).abs() <= 1e-12 * rho_dense, "T = {t}");
             }
         }
-        let (a, a_cl) = random_loop(SCHUR_BASIS_STATES - 1, 7);
+        let (a, a_cl) = random_loop(SERIES_STATES - 1, 7);
         let form = DeltaForm::new(&a, &a_cl);
-        assert!(form.schur.is_none());
+        assert!(form.series.is_none());
         assert_eq!(form.loop_matrix(), &a_cl);
         assert_eq!(
             form.at(0.01).unwrap().into_matrix(),
@@ -331,8 +284,8 @@ mod tests {
 
     /// At short periods `D(T)` is the weighted sum of the series terms (and
     /// is the dense product to rounding, above); `combine` turns the terms
-    /// multiplied by any `L` into `L D(T)`. Beyond `‖R T‖₁ = 1/2`, `φ₁` is
-    /// scaled and squared and there is no sum to combine.
+    /// multiplied by any `L` into `L D(T)`. Beyond the series' reach `φ₁`
+    /// is scaled and squared and there is no sum to combine.
     #[test]
     fn series_terms_combine_into_any_left_multiple() {
         let n = 40;
@@ -374,7 +327,7 @@ mod tests {
     fn overflow_is_an_error() {
         let (a, a_cl) = random_loop(40, 3);
         let form = DeltaForm::new(&(&a + DMatrix::identity(40, 40) * 5.0), &a_cl);
-        assert!(form.schur.is_some());
+        assert!(form.series.is_some());
         assert!(form.at(1e3).is_err());
     }
 }

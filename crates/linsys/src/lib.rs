@@ -55,7 +55,7 @@ mod tests;
 pub use care::solve_care;
 pub use certificate::StabilityCertificate;
 pub use dare::solve_dare;
-pub use delta_form::{Delta, DeltaForm, SCHUR_BASIS_STATES};
+pub use delta_form::{Delta, DeltaForm, SERIES_REACH, SERIES_STATES};
 pub use discretize::zoh_discretize;
 pub use eigen::{BLOCKED_EIGEN_ORDER, eigenvalues};
 pub use error::LinalgError;

@@ -22,9 +22,6 @@ use super::dense::product;
 use super::error::LinalgError;
 use super::validate::{check_finite, check_square};
 
-/// A matrix product `a b` (dense, or one that keeps a structure).
-pub(crate) type Product<'a> = dyn Fn(&DMatrix<f64>, &DMatrix<f64>) -> DMatrix<f64> + 'a;
-
 /// Largest `‖X‖₁` of the scaled matrix whose series is summed directly.
 const SERIES_NORM: f64 = 0.5;
 /// Taylor degree that suffices at `‖X‖₁ = 1/2`: `2·2⁻¹⁵/16! ≈ 2.9e-18 < 2⁻⁵⁴`.
@@ -37,7 +34,7 @@ const MAX_DEGREE: usize = 14;
 /// [`LinalgError::NonFinite`] for non-finite entries or a result that
 /// overflows.
 pub fn expm_phi1(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgError> {
-    phi_functions(m, Want::Both, &product)
+    phi_functions(m, Want::Both)
 }
 
 /// `φ₁(M)` alone, the same matrix to the bit as [`expm_phi1`]'s second
@@ -53,15 +50,7 @@ pub fn expm_phi1(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), Linal
 /// # Errors
 /// As [`expm_phi1`].
 pub fn phi1(m: &DMatrix<f64>) -> Result<DMatrix<f64>, LinalgError> {
-    phi1_with(m, &product)
-}
-
-/// [`phi1`] with every matrix product `a b` done by `mul`: for a matrix
-/// of a structure that products preserve (the upper quasi-triangular Schur
-/// form, [`super::quasi_triangular`]), a product that exploits it. With
-/// [`product`] this is [`phi1`].
-pub(crate) fn phi1_with(m: &DMatrix<f64>, mul: &Product<'_>) -> Result<DMatrix<f64>, LinalgError> {
-    phi_functions(m, Want::Phi1, mul).map(|(_, f)| f)
+    phi_functions(m, Want::Phi1).map(|(_, f)| f)
 }
 
 /// Which results [`phi_functions`] must deliver.
@@ -75,7 +64,6 @@ enum Want {
 fn phi_functions(
     m: &DMatrix<f64>,
     want: Want,
-    mul: &Product<'_>,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgError> {
     let n = check_square(m, "M")?;
     check_finite(m, "M")?;
@@ -93,9 +81,9 @@ fn phi_functions(
     let theta = norm1 * 2f64.powi(-s);
     let q = series_degree(theta, MAX_DEGREE);
     let mut f = if n >= PATERSON_STOCKMEYER_ORDER {
-        series_paterson_stockmeyer(&x, q, mul)
+        series_paterson_stockmeyer(&x, q)
     } else {
-        series_horner(&x, q, mul)
+        series_horner(&x, q)
     };
     let overflow = || LinalgError::NonFinite {
         matrix: "e^M or φ₁(M)",
@@ -107,7 +95,7 @@ fn phi_functions(
             Err(overflow())
         };
     }
-    let mut e = mul(&x, &f);
+    let mut e = product(&x, &f);
     for i in 0..n {
         e[(i, i)] += 1.0;
     }
@@ -116,7 +104,7 @@ fn phi_functions(
         for i in 0..n {
             ep[(i, i)] += 1.0;
         }
-        f = mul(&f, &ep) * 0.5;
+        f = product(&f, &ep) * 0.5;
         let last = step + 1 == s;
         if want == Want::Phi1 && last {
             // Σₖ |eᵢₖ eₖⱼ| ≤ n max|e|²: below f64::MAX/2 (room for the
@@ -127,7 +115,7 @@ fn phi_functions(
                 break;
             }
         }
-        e = mul(&e, &e);
+        e = product(&e, &e);
     }
     if e.iter().chain(f.iter()).all(|v| v.is_finite()) {
         Ok((
@@ -158,12 +146,12 @@ pub(crate) fn coef(k: usize) -> f64 {
 }
 
 /// `Σ_{k=0}^{q} c_k Xᵏ` by Horner's rule,
-/// `c₀ I + X (c₁ I + X (c₂ I + …))`: `q` matrix products by `mul`.
-fn series_horner(x: &DMatrix<f64>, q: usize, mul: &Product<'_>) -> DMatrix<f64> {
+/// `c₀ I + X (c₁ I + X (c₂ I + …))`: `q` matrix products.
+fn series_horner(x: &DMatrix<f64>, q: usize) -> DMatrix<f64> {
     let n = x.nrows();
     let mut f = DMatrix::<f64>::identity(n, n) * coef(q);
     for k in (0..q).rev() {
-        f = mul(x, &f);
+        f = product(x, &f);
         for i in 0..n {
             f[(i, i)] += coef(k);
         }
@@ -180,15 +168,14 @@ fn series_horner(x: &DMatrix<f64>, q: usize, mul: &Product<'_>) -> DMatrix<f64> 
 /// by Horner's rule in `X^r` (`⌊q/r⌋` products): 6 products instead of 14 at
 /// the largest degree. The same polynomial as [`series_horner`], summed in
 /// another order (agreement to rounding, tested); `‖X‖₁ ≤ 1/2` keeps every
-/// term below the first, so neither order amplifies rounding. Products by
-/// `mul`.
-fn series_paterson_stockmeyer(x: &DMatrix<f64>, q: usize, mul: &Product<'_>) -> DMatrix<f64> {
+/// term below the first, so neither order amplifies rounding.
+fn series_paterson_stockmeyer(x: &DMatrix<f64>, q: usize) -> DMatrix<f64> {
     let n = x.nrows();
     let r = ((q + 1) as f64).sqrt().ceil().max(1.0) as usize;
     // powers[i] = Xⁱ, i = 0..=r.
     let mut powers = vec![DMatrix::<f64>::identity(n, n), x.clone()];
     while powers.len() <= r {
-        let next = mul(x, powers.last().expect("X¹ is there"));
+        let next = product(x, powers.last().expect("X¹ is there"));
         powers.push(next);
     }
     let block = |j: usize| {
@@ -208,7 +195,7 @@ fn series_paterson_stockmeyer(x: &DMatrix<f64>, q: usize, mul: &Product<'_>) -> 
     let top = q / r;
     let mut f = block(top);
     for j in (0..top).rev() {
-        f = mul(&f, &powers[r]) + block(j);
+        f = product(&f, &powers[r]) + block(j);
     }
     f
 }
@@ -290,8 +277,8 @@ mod tests {
         for theta in [1e-9, 1e-4, 0.05, 0.2, 0.5] {
             let x = &a * (theta / norm1);
             for q in 0..=MAX_DEGREE {
-                let want = series_horner(&x, q, &product);
-                let got = series_paterson_stockmeyer(&x, q, &product);
+                let want = series_horner(&x, q);
+                let got = series_paterson_stockmeyer(&x, q);
                 assert!(
                     (&got - &want).amax() <= 4.0 * f64::EPSILON,
                     "θ {theta} q {q}"

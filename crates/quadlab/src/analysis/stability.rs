@@ -56,10 +56,11 @@
 //! where the computed ρ is within rounding of 1. `Γ/T` is
 //! `φ₁(AT)` ([`crate::linalg::phi1`], `n×n`, without `e^{AT}`). The scan
 //! forms `D` by [`crate::linalg::DeltaForm`]: from
-//! [`crate::linalg::SCHUR_BASIS_STATES`] states on in the real Schur basis
-//! of `A` (an orthogonal similarity: the same eigenvalues and
-//! certificates, and `φ₁` of a quasi-triangular matrix at a sixth of the
-//! dense products' cost), below it in the given basis.
+//! [`crate::linalg::SERIES_STATES`] states on as a weighted sum of terms
+//! `(A/‖A‖₁)ᵏ A_cl` computed once (up to `‖A‖₁ T` =
+//! [`crate::linalg::SERIES_REACH`]), and the certificate's `X D` as the
+//! same sum of `X (A/‖A‖₁)ᵏ A_cl`; below it, and beyond the reach, by
+//! `φ₁` and a product at each period.
 //!
 //! # Any controller's loop
 //!
