@@ -3,7 +3,7 @@
 //!
 //! Both compute the real Schur form by Hessenberg reduction and shifted QR
 //! iterations. nalgebra's algorithm (unblocked Householder and double-shift
-//! Francis steps, run by [`super::schur::real_schur_form`] without the Schur
+//! Francis steps, run by [`super::schur::schur_eigenvalues`] without the Schur
 //! vectors, nalgebra's eigenvalues to the bit) is the faster below
 //! [`BLOCKED_EIGEN_ORDER`] states; from there on faer's (blocked Hessenberg
 //! reduction, multishift QR with aggressive early deflation, as LAPACK
@@ -14,7 +14,7 @@
 
 use nalgebra::{Complex, DMatrix};
 
-use super::schur::{quasi_triangular_eigenvalues, real_schur_form};
+use super::schur::schur_eigenvalues;
 
 /// Order from which [`eigenvalues`] uses faer's blocked eigensolver.
 pub const BLOCKED_EIGEN_ORDER: usize = 112;
@@ -49,9 +49,7 @@ pub fn eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
 /// matrix costs 30·n sweeps, not 100,000, before the balanced retry.
 fn small_eigenvalues(m: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
     let budget = 30 * m.nrows().max(10);
-    let schur = |a: &DMatrix<f64>, eps: f64| {
-        real_schur_form(a.clone(), eps, budget).map(|t| quasi_triangular_eigenvalues(&t))
-    };
+    let schur = |a: &DMatrix<f64>, eps: f64| schur_eigenvalues(a.clone(), eps, budget);
     if let Some(ev) = schur(m, f64::EPSILON) {
         return Some(ev);
     }

@@ -27,6 +27,8 @@
 
 use nalgebra::linalg::givens::GivensRotation;
 use nalgebra::linalg::householder::reflection_axis_mut;
+use std::ops::Range;
+
 use nalgebra::{Complex, Const, DMatrix, Dyn, Schur, Vector2, Vector3};
 
 use super::hessenberg::hessenberg;
@@ -44,19 +46,24 @@ pub(crate) fn real_schur(
     Some((u?, t))
 }
 
-/// [`real_schur`]'s `T` alone, the same bits, without accumulating `U`
-/// (about half the work).
-pub(crate) fn real_schur_form(
+/// The eigenvalues of [`real_schur`]'s `T`, the same bits (in the order
+/// of its diagonal, as nalgebra's `Schur::complex_eigenvalues`), without
+/// accumulating `U` and with each step applied to the active block alone:
+/// the block's entries never depend on those outside it, so it evolves as
+/// in the full iteration, but rows above it and columns right of it are
+/// left as they are (LAPACK `dhseqr` without `T`).
+pub(crate) fn schur_eigenvalues(
     m: DMatrix<f64>,
     eps: f64,
     max_iterations: usize,
-) -> Option<DMatrix<f64>> {
-    decompose(m, eps, max_iterations, false).map(|(_, t)| t)
+) -> Option<Vec<Complex<f64>>> {
+    decompose(m, eps, max_iterations, false).map(|(_, t)| quasi_triangular_eigenvalues(&t))
 }
 
-/// The Francis iteration of [`real_schur`], accumulating `U` only with
-/// `want_u` (`(None, T)` without); compiled for AVX2 where the CPU has it
-/// (selected at run time, the same bits).
+/// The Francis iteration of [`real_schur`]; with `want_u`, `(U, T)`, and
+/// without, `(None, T)` where only the diagonal blocks of `T` are its
+/// Schur form's ([`schur_eigenvalues`]); compiled for AVX2 where the CPU
+/// has it (selected at run time, the same bits).
 fn decompose(
     m: DMatrix<f64>,
     eps: f64,
@@ -110,9 +117,9 @@ fn decompose_body(
     let (mut start, mut end) = delimit_subproblem(&mut t, eps, dim - 1);
     while end != start {
         if end - start + 1 > 2 {
-            francis_step(&mut t, u.as_mut(), &mut work, start, end);
+            francis_step(&mut t, u.as_mut(), &mut work, start, end, want_u);
         } else {
-            split_real_pair(&mut t, u.as_mut(), start, end);
+            split_real_pair(&mut t, u.as_mut(), start, end, want_u);
             if end > 2 {
                 end -= 2;
             } else {
@@ -161,7 +168,9 @@ pub(crate) fn quasi_triangular_eigenvalues(t: &DMatrix<f64>) -> Vec<Complex<f64>
 /// One implicit double-shift step on the active block `start..=end`
 /// (`end − start ≥ 2`): the bulge is introduced from the shifts of the
 /// trailing 2×2 block and chased down by 3-element reflections, the last
-/// one a 2-element reflection.
+/// one a 2-element reflection. With `whole`, the reflections go across the
+/// whole of `T`'s rows and columns (a Schur form), without it across the
+/// active block alone (its eigenvalues).
 #[inline(always)]
 fn francis_step(
     t: &mut DMatrix<f64>,
@@ -169,8 +178,10 @@ fn francis_step(
     work: &mut [f64],
     start: usize,
     end: usize,
+    whole: bool,
 ) {
     let dim = t.nrows();
+    let (first_row, last_col) = if whole { (0, dim) } else { (start, end + 1) };
     let (m, n) = (end - 1, end);
     let (h11, h12, h21, h22) = (
         t[(start, start)],
@@ -196,10 +207,17 @@ fn francis_step(
                 t[(k + 2, k - 1)] = 0.0;
             }
             let v = [axis.x, axis.y, axis.z];
-            reflect_columns3(t.as_mut_slice(), dim, k, k, &v);
-            reflect_rows3(t.as_mut_slice(), dim, (k + 4).min(end + 1), k, &v, work);
+            reflect_columns3(t.as_mut_slice(), dim, k, k..last_col, &v);
+            reflect_rows3(
+                t.as_mut_slice(),
+                dim,
+                first_row..(k + 4).min(end + 1),
+                k,
+                &v,
+                work,
+            );
             if let Some(u) = u.as_deref_mut() {
-                reflect_rows3(u.as_mut_slice(), dim, dim, k, &v, work);
+                reflect_rows3(u.as_mut_slice(), dim, 0..dim, k, &v, work);
             }
         }
         axis.x = t[(k + 1, k)];
@@ -214,24 +232,34 @@ fn francis_step(
         t[(m, m - 1)] = norm;
         t[(n, m - 1)] = 0.0;
         let v = [axis.x, axis.y];
-        reflect_columns2(t.as_mut_slice(), dim, m, m, &v);
-        reflect_rows2(t.as_mut_slice(), dim, end + 1, m, &v, work);
+        reflect_columns2(t.as_mut_slice(), dim, m, m..last_col, &v);
+        reflect_rows2(t.as_mut_slice(), dim, first_row..end + 1, m, &v, work);
         if let Some(u) = u {
-            reflect_rows2(u.as_mut_slice(), dim, dim, m, &v, work);
+            reflect_rows2(u.as_mut_slice(), dim, 0..dim, m, &v, work);
         }
     }
 }
 
 /// Splits the 2×2 block at `start` (`end = start + 1`) into two 1×1 blocks
-/// by a Givens rotation if its eigenvalues are real.
-fn split_real_pair(t: &mut DMatrix<f64>, u: Option<&mut DMatrix<f64>>, start: usize, end: usize) {
+/// by a Givens rotation if its eigenvalues are real; across the whole of
+/// `T` with `whole`, the block alone without (as [`francis_step`]).
+fn split_real_pair(
+    t: &mut DMatrix<f64>,
+    u: Option<&mut DMatrix<f64>>,
+    start: usize,
+    end: usize,
+    whole: bool,
+) {
     let dim = t.nrows();
     let Some(rot) = real_pair_rotation(t, start) else {
         return;
     };
+    let (first_row, last_col) = if whole { (0, dim) } else { (start, end + 1) };
     rot.inverse()
-        .rotate(&mut t.generic_view_mut((start, start), (Const::<2>, Dyn(dim - start))));
-    rot.rotate_rows(&mut t.generic_view_mut((0, start), (Dyn(end + 1), Const::<2>)));
+        .rotate(&mut t.generic_view_mut((start, start), (Const::<2>, Dyn(last_col - start))));
+    rot.rotate_rows(
+        &mut t.generic_view_mut((first_row, start), (Dyn(end + 1 - first_row), Const::<2>)),
+    );
     t[(end, start)] = 0.0;
     if let Some(u) = u {
         rot.rotate_rows(&mut u.generic_view_mut((0, start), (Dyn(dim), Const::<2>)));
@@ -257,11 +285,11 @@ fn real_pair_rotation(t: &DMatrix<f64>, s: usize) -> Option<GivensRotation<f64>>
     Some(GivensRotation::new(x, h10).0)
 }
 
-/// `H x` for each column `x` of rows `row..row+3`, columns `col..`, of the
+/// `H x` for each column `x` of rows `row..row+3`, columns `cols`, of the
 /// column-major `dim×dim` matrix `a`, with `H = I − 2vvᵀ`.
 #[inline(always)]
-fn reflect_columns3(a: &mut [f64], dim: usize, row: usize, col: usize, v: &[f64; 3]) {
-    for x in a[col * dim..].chunks_exact_mut(dim) {
+fn reflect_columns3(a: &mut [f64], dim: usize, row: usize, cols: Range<usize>, v: &[f64; 3]) {
+    for x in a[cols.start * dim..cols.end * dim].chunks_exact_mut(dim) {
         let x = &mut x[row..row + 3];
         let f = (v[0] * x[0] + v[1] * x[1] + v[2] * x[2]) * -2.0;
         x[0] += f * v[0];
@@ -272,8 +300,8 @@ fn reflect_columns3(a: &mut [f64], dim: usize, row: usize, col: usize, v: &[f64;
 
 /// [`reflect_columns3`] with a 2-element axis.
 #[inline(always)]
-fn reflect_columns2(a: &mut [f64], dim: usize, row: usize, col: usize, v: &[f64; 2]) {
-    for x in a[col * dim..].chunks_exact_mut(dim) {
+fn reflect_columns2(a: &mut [f64], dim: usize, row: usize, cols: Range<usize>, v: &[f64; 2]) {
+    for x in a[cols.start * dim..cols.end * dim].chunks_exact_mut(dim) {
         let x = &mut x[row..row + 2];
         let f = (v[0] * x[0] + v[1] * x[1]) * -2.0;
         x[0] += f * v[0];
@@ -281,32 +309,33 @@ fn reflect_columns2(a: &mut [f64], dim: usize, row: usize, col: usize, v: &[f64;
     }
 }
 
-/// `x H` for each row `x` of rows `..rows`, columns `col..col+3`, of the
+/// `x H` for each row `x` of rows `rows`, columns `col..col+3`, of the
 /// column-major `dim×dim` matrix `a`: `w = X v` into `work`, then
 /// `X ← X − 2 w vᵀ` column by column.
 #[inline(always)]
 fn reflect_rows3(
     a: &mut [f64],
     dim: usize,
-    rows: usize,
+    rows: Range<usize>,
     col: usize,
     v: &[f64; 3],
     work: &mut [f64],
 ) {
     let (c0, rest) = a[col * dim..(col + 3) * dim].split_at_mut(dim);
     let (c1, c2) = rest.split_at_mut(dim);
+    let len = rows.len();
     let (c0, c1, c2, w) = (
-        &mut c0[..rows],
-        &mut c1[..rows],
-        &mut c2[..rows],
-        &mut work[..rows],
+        &mut c0[rows.clone()],
+        &mut c1[rows.clone()],
+        &mut c2[rows],
+        &mut work[..len],
     );
-    for i in 0..rows {
+    for i in 0..len {
         w[i] = c0[i] * v[0] + c1[i] * v[1] + c2[i] * v[2];
     }
     for (c, vj) in [(c0, v[0]), (c1, v[1]), (c2, v[2])] {
         let s = -2.0 * vj;
-        for i in 0..rows {
+        for i in 0..len {
             c[i] += s * w[i];
         }
     }
@@ -317,19 +346,20 @@ fn reflect_rows3(
 fn reflect_rows2(
     a: &mut [f64],
     dim: usize,
-    rows: usize,
+    rows: Range<usize>,
     col: usize,
     v: &[f64; 2],
     work: &mut [f64],
 ) {
     let (c0, c1) = a[col * dim..(col + 2) * dim].split_at_mut(dim);
-    let (c0, c1, w) = (&mut c0[..rows], &mut c1[..rows], &mut work[..rows]);
-    for i in 0..rows {
+    let len = rows.len();
+    let (c0, c1, w) = (&mut c0[rows.clone()], &mut c1[rows], &mut work[..len]);
+    for i in 0..len {
         w[i] = c0[i] * v[0] + c1[i] * v[1];
     }
     for (c, vj) in [(c0, v[0]), (c1, v[1])] {
         let s = -2.0 * vj;
-        for i in 0..rows {
+        for i in 0..len {
             c[i] += s * w[i];
         }
     }
@@ -410,27 +440,26 @@ mod tests {
                     .expect("nalgebra converges")
                     .unpack();
                 let (u1, t1) = real_schur(a.clone(), f64::EPSILON, budget).unwrap();
-                let t2 = real_schur_form(a.clone(), f64::EPSILON, budget).unwrap();
-                assert!(
-                    same_bits(&t0, &t1) && same_bits(&t0, &t2),
-                    "T, n = {n}, kind {kind}"
-                );
+                let ev2 = schur_eigenvalues(a.clone(), f64::EPSILON, budget).unwrap();
+                assert!(same_bits(&t0, &t1), "T, n = {n}, kind {kind}");
                 assert!(same_bits(&u0, &u1), "U, n = {n}, kind {kind}");
                 if n == 0 {
                     // nalgebra's eigenvalue loop underflows on an empty T.
-                    assert!(quasi_triangular_eigenvalues(&t2).is_empty());
+                    assert!(ev2.is_empty());
                     continue;
                 }
                 let ev0 = Schur::try_new(a, f64::EPSILON, budget)
                     .unwrap()
                     .complex_eigenvalues();
-                let ev1 = quasi_triangular_eigenvalues(&t2);
-                assert_eq!(ev0.len(), ev1.len());
-                for (x, y) in ev0.iter().zip(&ev1) {
-                    assert!(
-                        x.re.to_bits() == y.re.to_bits() && x.im.to_bits() == y.im.to_bits(),
-                        "eigenvalues, n = {n}, kind {kind}"
-                    );
+                // The eigenvalues of the full form and of the block-only one.
+                for ev in [quasi_triangular_eigenvalues(&t1), ev2] {
+                    assert_eq!(ev0.len(), ev.len());
+                    for (x, y) in ev0.iter().zip(&ev) {
+                        assert!(
+                            x.re.to_bits() == y.re.to_bits() && x.im.to_bits() == y.im.to_bits(),
+                            "eigenvalues, n = {n}, kind {kind}"
+                        );
+                    }
                 }
             }
         }
@@ -442,6 +471,6 @@ mod tests {
         let a = random(3, 40);
         assert!(Schur::try_new(a.clone(), f64::EPSILON, 5).is_none());
         assert!(real_schur(a.clone(), f64::EPSILON, 5).is_none());
-        assert!(real_schur_form(a, f64::EPSILON, 5).is_none());
+        assert!(schur_eigenvalues(a, f64::EPSILON, 5).is_none());
     }
 }
