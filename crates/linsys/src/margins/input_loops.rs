@@ -54,7 +54,9 @@ use super::system::{LoopSystem, eigenvalues};
 use super::{LoopMargins, MarginOptions, channel_margins, grid, integrator_tolerance};
 use crate::LinalgError;
 use crate::quasi_triangular::diagonal_blocks;
-use crate::schur::real_schur;
+#[cfg(doc)]
+use crate::schur::schur_eigenvalues;
+use crate::schur::{quasi_triangular_eigenvalues, real_schur};
 use crate::validate::{check_finite, check_shape, check_square};
 
 /// Systems with at least this many states evaluate their input loops from
@@ -69,7 +71,8 @@ pub const AMPLIFICATION_LIMIT: f64 = 1e4;
 /// `u = −K x` (loop broken at input i, the other inputs closed), in input
 /// order; each is what [`super::loop_margins`] gives for the SISO loop
 /// `(A − B K + b_i k_i, b_i, k_i, 0)`. The closed loop `A − B K` must be
-/// stable; its eigenvalues are computed once (on the loop of input 0).
+/// stable; its eigenvalues are computed once (from the shared Schur form
+/// of `A − B K`, or on the loop of input 0 below [`SHARED_SCHUR_STATES`]).
 ///
 /// # Errors
 /// [`MarginError::Input`] for shapes (A n×n, B n×m, K m×n) or non-finite
@@ -109,10 +112,18 @@ pub fn state_feedback_margins(
     };
     super::check_skew(opts)?;
     let first = loop_of(0)?;
-    let closed_loop_poles = first.check_closed_loop_stable()?;
     let shared = (n >= SHARED_SCHUR_STATES)
         .then(|| SharedSchur::new(&acl, b, k))
         .flatten();
+    // The shared Schur form has the closed loop's eigenvalues on its
+    // diagonal; without it they are computed on the loop of input 0.
+    let closed_loop_poles = match shared.as_ref().map(SharedSchur::eigenvalues) {
+        Some(ev) if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) => {
+            first.check_stable_poles(&ev)?;
+            ev
+        }
+        _ => first.check_closed_loop_stable()?,
+    };
     let Some(shared) = shared else {
         return (0..m)
             .map(|i| {
@@ -179,6 +190,13 @@ impl SharedSchur {
             ku: (k * &u).transpose().as_slice().to_vec(),
             s: s.as_slice().to_vec(),
         })
+    }
+
+    /// The eigenvalues of `A − B K`, read off `S` as [`schur_eigenvalues`]
+    /// reads them (the same bits as [`crate::eigenvalues`] of `A − B K`
+    /// below [`crate::BLOCKED_EIGEN_ORDER`] states).
+    pub(crate) fn eigenvalues(&self) -> Vec<Complex<f64>> {
+        quasi_triangular_eigenvalues(&DMatrix::from_column_slice(self.n, self.n, &self.s))
     }
 
     /// `T_i(s) = k_i (sI − A_cl)⁻¹ b_i` at the point `s`; `None` where a

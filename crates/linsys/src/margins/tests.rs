@@ -513,3 +513,24 @@ fn state_feedback_margins_name_bad_input() {
         "{err}"
     );
 }
+
+/// From the shared-Schur size on, the closed-loop poles come from the
+/// shared Schur form: the bits of `eigenvalues(A − B K)`, and an unstable
+/// closed loop is refused as on the per-loop path.
+#[test]
+fn shared_schur_closed_loop_poles_and_instability() {
+    let (a, b, k) = random_state_feedback(input_loops::SHARED_SCHUR_STATES + 8, 3, 42);
+    let acl = &a - &b * &k;
+    let shared = input_loops::SharedSchur::new(&acl, &b, &k).unwrap();
+    let key = |z: &Complex<f64>| (z.re.to_bits(), z.im.to_bits());
+    let mut got: Vec<_> = shared.eigenvalues().iter().map(key).collect();
+    let mut want: Vec<_> = crate::eigenvalues(acl).unwrap().iter().map(key).collect();
+    got.sort_unstable();
+    want.sort_unstable();
+    assert_eq!(got, want);
+    let err = state_feedback_margins(&a, &b, &(-&k), &MarginOptions::default()).unwrap_err();
+    assert!(
+        matches!(err, MarginError::UnstableClosedLoop { .. }),
+        "{err}"
+    );
+}
