@@ -38,18 +38,28 @@
 //! `s = √(‖Q̃‖/‖G‖)`, so that the `G` and `Q̃` blocks of the Hamiltonian have
 //! equal norm.
 
+use std::cell::RefCell;
+
 use nalgebra::DMatrix;
 
 use super::decouple::solve_split_or_whole;
 use super::dense::{SymInvWork, sym_neg_inverse_in_place};
 use super::error::LinalgError;
-use super::lyapunov::{lyap_unchecked, rel};
+use super::lyapunov::{ContinuousLyapunov, rel};
 use super::refine::{ACCEPT_TOL, REFINE_TARGET, refine};
 use super::solution::RiccatiSolution;
 use super::validate::{
     RiccatiInputs, cholesky_lower, eliminate_cross_term, riccati_inputs, solve_lower_in_place,
     solve_lower_tr_in_place, symmetrize,
 };
+
+/// A Newton–Kleinman step whose closed loop `A − G P` differs from the
+/// last one factored by at most this (relative, Frobenius) reuses its
+/// Schur form (see `solve_whole`): `√ε`. The correction from the reused
+/// form is then off by about `√ε` (times the equation's condition) of
+/// itself, so the step still removes all but that fraction of the error it
+/// aims at; at the floor the corrections are rounding-sized anyway.
+const REUSE_TOL: f64 = 1.490_116_119_384_765_6e-8;
 
 /// Maximum number of sign-function iterations.
 const MAX_SIGN_ITERATIONS: usize = 100;
@@ -212,11 +222,30 @@ fn solve_whole(
     if !best.rel.is_finite() {
         return Err(LinalgError::NotStabilizable);
     }
+    // Each Newton–Kleinman step solves a Lyapunov equation with the closed
+    // loop of the current P. Once P has settled that closed loop moves by
+    // rounding-level amounts between steps: a step whose operator is
+    // within REUSE_TOL (relative) of the last one factored reuses that
+    // Schur form, the correction changing only at the order of REUSE_TOL
+    // times itself.
+    let factored: RefCell<Option<(DMatrix<f64>, ContinuousLyapunov)>> = RefCell::new(None);
     let (p, best, steps) = refine(
         p,
         best,
         MAX_REFINE,
-        |p, best| lyap_unchecked(&(&at - &g * p).transpose(), &(-&best.res)).ok(),
+        |p, best| {
+            let op = (&at - &g * p).transpose();
+            let mut factored = factored.borrow_mut();
+            let reuse = factored
+                .as_ref()
+                .is_some_and(|(old, _)| (&op - old).norm() <= REUSE_TOL * old.norm());
+            if !reuse {
+                let lyap = ContinuousLyapunov::new(&op).ok()?;
+                *factored = Some((op, lyap));
+            }
+            let (_, lyap) = factored.as_ref()?;
+            lyap.solve(&(-&best.res)).ok()
+        },
         |p| Ok(care_residual(a, b, inp, n, p)),
     );
     iterations += steps;

@@ -124,13 +124,45 @@ pub(crate) fn lyap_unchecked(
     a: &DMatrix<f64>,
     q: &DMatrix<f64>,
 ) -> Result<DMatrix<f64>, LinalgError> {
-    let n = a.nrows();
+    ContinuousLyapunov::new(a)?.solve(q)
+}
+
+/// `A X + X Aᵀ = Q` for one `A` and any `Q`: the real Schur form of `A`
+/// (Bartels–Stewart), taken once.
+pub(crate) struct ContinuousLyapunov {
+    u: DMatrix<f64>,
+    t: DMatrix<f64>,
+}
+
+impl ContinuousLyapunov {
+    /// The Schur form of `a` (square and finite: the caller checks).
+    pub(crate) fn new(a: &DMatrix<f64>) -> Result<Self, LinalgError> {
+        let (u, t) = if a.nrows() == 0 {
+            (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
+        } else {
+            real_schur(a)?
+        };
+        Ok(Self { u, t })
+    }
+
+    /// `X` for this `A` and `q` (`n×n`).
+    pub(crate) fn solve(&self, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LinalgError> {
+        lyap_in_schur_form(&self.u, &self.t, q)
+    }
+}
+
+/// `A X + X Aᵀ = Q` with `A = U T Uᵀ`.
+fn lyap_in_schur_form(
+    u: &DMatrix<f64>,
+    t: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+) -> Result<DMatrix<f64>, LinalgError> {
+    let n = t.nrows();
     if n == 0 {
         return Ok(DMatrix::zeros(0, 0));
     }
-    let (u, t) = real_schur(a)?;
-    let c = u.transpose() * q * &u;
-    let bl = diagonal_blocks(&t);
+    let c = u.transpose() * q * u;
+    let bl = diagonal_blocks(t);
     let scale = t.norm();
     let mut y = DMatrix::<f64>::zeros(n, n);
     // T Y + Y Tᵀ = C, solved for block columns j from the last, and within a
@@ -186,7 +218,7 @@ pub(crate) fn lyap_unchecked(
             }
         }
     }
-    back_transform(&u, &y, "continuous Lyapunov equation")
+    back_transform(u, &y, "continuous Lyapunov equation")
 }
 
 /// `A X Aᵀ − X + Q = 0` without input checks.
