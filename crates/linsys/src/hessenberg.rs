@@ -164,15 +164,8 @@ fn axpy(y: &mut [f64], a: f64, x: &[f64], b: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_matrices::xorshift_matrix;
+    use crate::test_matrices::{same_bits, xorshift_matrix};
     use nalgebra::{DVector, Hessenberg};
-
-    fn same_bits(a: &DMatrix<f64>, b: &DMatrix<f64>) -> bool {
-        a.shape() == b.shape()
-            && a.iter()
-                .zip(b.iter())
-                .all(|(x, y)| x.to_bits() == y.to_bits())
-    }
 
     /// `Q` and `H` are nalgebra's to the bit, on dense random matrices of
     /// every size up to 70 (blocks of eight and remainders in the dot

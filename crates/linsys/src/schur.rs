@@ -403,6 +403,7 @@ fn delimit_subproblem(t: &mut DMatrix<f64>, eps: f64, end: usize) -> (usize, usi
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_matrices::same_bits;
 
     fn random(seed: u64, n: usize) -> DMatrix<f64> {
         let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
@@ -412,13 +413,6 @@ mod tests {
             s ^= s << 17;
             (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
         })
-    }
-
-    fn same_bits(a: &DMatrix<f64>, b: &DMatrix<f64>) -> bool {
-        a.shape() == b.shape()
-            && a.iter()
-                .zip(b.iter())
-                .all(|(x, y)| x.to_bits() == y.to_bits())
     }
 
     /// `T`, `U` and the eigenvalues are nalgebra's to the bit, with and
