@@ -17,9 +17,9 @@
 //! where [`super::phi1`] truncates its series (the remainder below half a
 //! unit roundoff); and any `L D(T)` is the same weighted sum of the terms
 //! `L Gₖ` ([`Delta::combine`]), which the stability certificate uses for
-//! its `X D`. `‖(A/ρ)ᵏ‖₁ ≤ 1`, and at `θ ≤ 2` no weight is larger than 4/3
-//! of the first (`2ᵏ/(k+1)!`), so the sum loses no more to cancellation
-//! than the two doublings `φ₁` would need there. On the scans' loops this
+//! its `X D`. `‖(A/ρ)ᵏ‖₁ ≤ 1`, and at `θ ≤ 2` no weight exceeds the first
+//! (`2ᵏ/(k+1)! ≤ 1`; they sum to `(e² − 1)/2 ≈ 3.2`), so the sum loses no
+//! more to cancellation than the two doublings `φ₁` would need there. On the scans' loops this
 //! covers the whole scan (96 states: `ρ = 10.1`, the limit at 156 ms,
 //! `θ = 1.58`). Beyond it, and below [`SERIES_STATES`] states, `D(T)` is
 //! `φ₁(A T)` (scaled and squared) times `A_cl` — which leaves the scans of
@@ -34,7 +34,7 @@ use super::phi1::{coef, phi1, series_degree};
 
 /// Systems with at least this many states keep the series terms (see the
 /// module documentation). The same order as the other dense thresholds
-/// ([`super::phi1::PATERSON_STOCKMEYER_ORDER`],
+/// (`phi1`'s `PATERSON_STOCKMEYER_ORDER`,
 /// [`super::margins::SHARED_SCHUR_STATES`]).
 pub const SERIES_STATES: usize = 32;
 
@@ -130,8 +130,8 @@ impl Delta {
 
     /// `L D(T)` as the weighted sum of `terms[k] = L Gₖ`, the form's terms
     /// multiplied by any `L` (see [`DeltaForm::series_terms`]); `None` where
-    /// `D(T)` is no such sum (beyond the series, or in the given basis) or
-    /// `terms` is too short.
+    /// `D(T)` is no such sum (beyond the series' reach, or below
+    /// [`SERIES_STATES`] states) or `terms` is too short.
     pub fn combine(&self, terms: &[DMatrix<f64>]) -> Option<DMatrix<f64>> {
         let weights = self.weights.as_ref()?;
         (weights.len() <= terms.len()).then(|| weighted_sum(weights, terms))
