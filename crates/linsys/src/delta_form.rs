@@ -28,7 +28,7 @@
 
 use nalgebra::DMatrix;
 
-use super::dense::product;
+use super::dense::{one_norm, product};
 use super::error::LinalgError;
 use super::phi1::{coef, phi1, series_degree};
 
@@ -199,11 +199,6 @@ impl DeltaForm {
         }
         Ok(Delta::from(phi1(&(&self.a * t))? * &self.a_cl))
     }
-}
-
-/// The largest column sum of `|m|`.
-fn one_norm(m: &DMatrix<f64>) -> f64 {
-    m.column_iter().map(|c| c.lp_norm(1)).fold(0.0, f64::max)
 }
 
 /// Entries summed per pass of [`weighted_sum`]: a slice of the result that

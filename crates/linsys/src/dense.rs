@@ -3,7 +3,8 @@
 //!
 //! [`product`] and [`inverse`] are the exceptions: `a b` and `M⁻¹` of
 //! nalgebra matrices, allocating, by nalgebra's kernel below
-//! [`BLOCKED_ORDER`] and faer's blocked one from there.
+//! [`BLOCKED_ORDER`] and faer's blocked one from there; and [`one_norm`],
+//! the norm the exponential's and φ₁'s scalings read.
 //!
 //! The symmetric sweep ([`sym_neg_inverse_in_place`]) runs compiled for AVX2
 //! where the CPU has it (selected at run time): the same operations without
@@ -13,6 +14,11 @@
 //! changes the bits, had measured no faster at n = 24 and was dropped.)
 
 use nalgebra::DMatrix;
+
+/// `‖m‖₁`, the largest column sum of `|m|` (0 for an empty matrix).
+pub(crate) fn one_norm(m: &DMatrix<f64>) -> f64 {
+    m.column_iter().map(|c| c.lp_norm(1)).fold(0.0, f64::max)
+}
 
 /// Matrices with at least this many rows are multiplied ([`product`]) and
 /// inverted ([`inverse`]) by faer's blocked kernels.

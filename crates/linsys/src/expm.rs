@@ -8,6 +8,7 @@
 
 use nalgebra::DMatrix;
 
+use super::dense::one_norm;
 use super::error::LinalgError;
 
 const THETA: [(usize, f64); 4] = [
@@ -71,7 +72,7 @@ pub fn try_expm(m: &DMatrix<f64>) -> Result<DMatrix<f64>, LinalgError> {
     if n == 0 {
         return Ok(DMatrix::zeros(0, 0));
     }
-    let norm1 = m.column_iter().map(|c| c.lp_norm(1)).fold(0.0, f64::max);
+    let norm1 = one_norm(m);
     let id = DMatrix::<f64>::identity(n, n);
     for &(deg, theta) in &THETA {
         if norm1 <= theta {

@@ -18,7 +18,7 @@
 
 use nalgebra::DMatrix;
 
-use super::dense::product;
+use super::dense::{one_norm, product};
 use super::error::LinalgError;
 use super::validate::{check_finite, check_square};
 
@@ -71,7 +71,7 @@ fn phi_functions(
     if n == 0 {
         return Ok((id.clone(), id));
     }
-    let norm1 = m.column_iter().map(|c| c.lp_norm(1)).fold(0.0, f64::max);
+    let norm1 = one_norm(m);
     let s = if norm1 > SERIES_NORM {
         (norm1 / SERIES_NORM).log2().ceil() as i32
     } else {
@@ -273,7 +273,7 @@ mod tests {
         // Every degree the scaled series uses, at ‖X‖₁ up to 1/2.
         let n = 12;
         let a = xorshift_matrix(n, 5);
-        let norm1 = a.column_iter().map(|c| c.lp_norm(1)).fold(0.0, f64::max);
+        let norm1 = one_norm(&a);
         for theta in [1e-9, 1e-4, 0.05, 0.2, 0.5] {
             let x = &a * (theta / norm1);
             for q in 0..=MAX_DEGREE {

@@ -529,7 +529,7 @@ pub fn max_stable_period(
     let form = DeltaForm::new(a, &(a - b * k));
     // Periods the Lyapunov certificate proves stable need no eigenvalues;
     // it proves nothing unstable, so the scan decides exactly as with ρ.
-    // It is built in the form's basis, where D(T) is.
+    // Built for the form, it sums X D from the form's series terms.
     let certificate = StabilityCertificate::for_form(&form);
     first_loss_of_stability(|t| {
         let d = form.at(t)?;
