@@ -150,69 +150,79 @@ fn high(v: f64) -> u32 {
 /// Whether [`atan2_lanes`] computes `atan2(y, x)` itself: finite
 /// arguments with `|y/x|` below 2⁶⁶ and at most 2⁶⁴, and then for x > 0
 /// any y (see `positive_x_is_usual`), for x < 0 a non-zero y with `|y/x|`
-/// at least 2⁻²⁷ (msun's general path).
+/// at least 2⁻²⁷ (msun's general path). `a` is `|y/x|`, as computed.
+///
+/// Every test is evaluated (`&`, not `&&`): no branch per test, so the
+/// lanes' tests can run side by side.
 #[inline(always)]
-fn usual(y: f64, x: f64) -> bool {
+fn usual(y: f64, x: f64, a: f64) -> bool {
     let (ix, iy) = (high(x) & 0x7fff_ffff, high(y) & 0x7fff_ffff);
-    let ia = high((y / x).abs());
+    let ia = high(a);
     x.is_finite()
-        && y.is_finite()
-        && x != 0.0
-        && ix.wrapping_add(64 << 20) >= iy
-        && ia < ATAN_HUGE_HIGH
-        && (x > 0.0 || (y != 0.0 && iy.wrapping_add(64 << 20) >= ix && ia >= 0x3e40_0000))
+        & y.is_finite()
+        & (x != 0.0)
+        & (ix.wrapping_add(64 << 20) >= iy)
+        & (ia < ATAN_HUGE_HIGH)
+        & ((x > 0.0) | ((y != 0.0) & (iy.wrapping_add(64 << 20) >= ix) & (ia >= 0x3e40_0000)))
 }
 
 /// `atan2(y, x)` of each lane, the bits of `libm::atan2`.
+///
+/// msun's steps, lane-wise: the interval of `a = |y/x|` picks the reduced
+/// argument `t` and the constants; `t` is one quotient of a numerator and
+/// a denominator chosen per lane (`a / 1` where `t = a`, which is exact),
+/// not five quotients of which one is kept. Lanes that are not
+/// [`usual`] take `libm::atan2` itself.
 #[inline(always)]
 pub fn atan2_lanes<const L: usize>(y: Lanes<L>, x: Lanes<L>) -> Lanes<L> {
     let a = (y / x).abs();
-    // msun's `atan` of a ≥ 0: the interval of a and its reduced argument.
-    let id: [usize; L] = std::array::from_fn(|l| {
-        let ia = high(a.0[l]);
-        if ia < 0x3fdc_0000 {
-            4
-        } else if ia < 0x3fe6_0000 {
-            0
-        } else if ia < 0x3ff3_0000 {
-            1
-        } else if ia < 0x4003_8000 {
-            2
-        } else {
-            3
-        }
-    });
-    let r = [
-        (2. * a - 1.) / (2. + a),
-        (a - 1.) / (a + 1.),
-        (a - 1.5) / (1. + 1.5 * a),
-        -1. / a,
-        a,
-    ];
-    let xr = Lanes::from_fn(|l| r[id[l]].0[l]);
+    // For a ≥ 0, `high(a) < h` is `a < 2^32 h` read as a double (a NaN
+    // lane is not usual, whatever it selects here).
+    let below = |h: u64| -> [bool; L] {
+        let edge = f64::from_bits(h << 32);
+        std::array::from_fn(|l| a.0[l] < edge)
+    };
+    // The intervals [0, 7/16), [7/16, 11/16), [11/16, 19/16), [19/16,
+    // 39/16) and beyond; each mask holds the ones before it.
+    let (small, m0, m1, m2) = (
+        below(0x3fdc_0000),
+        below(0x3fe6_0000),
+        below(0x3ff3_0000),
+        below(0x4003_8000),
+    );
+    let pick = |s: Lanes<L>, v0: Lanes<L>, v1: Lanes<L>, v2: Lanes<L>, v3: Lanes<L>| {
+        let v = Lanes::select(m2, v2, v3);
+        let v = Lanes::select(m1, v1, v);
+        let v = Lanes::select(m0, v0, v);
+        Lanes::select(small, s, v)
+    };
+    let one = Lanes::splat(1.0);
+    let num = pick(a, 2. * a - 1., a - 1., a - 1.5, Lanes::splat(-1.0));
+    let den = pick(one, 2. + a, a + 1., 1. + 1.5 * a, a);
+    let xr = num / den;
     let z = xr * xr;
     let w = z * z;
     let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
     let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
-    let small = xr - xr * (s1 + s2);
-    let hi = Lanes::from_fn(|l| ATANHI[id[l] % 4]);
-    let lo = Lanes::from_fn(|l| ATANLO[id[l] % 4]);
-    let big = hi - (xr * (s1 + s2) - lo - xr);
-    let at = Lanes::select(id.map(|i| i == 4), small, big);
+    let near = xr - xr * (s1 + s2);
+    let c = |k: [f64; 4]| pick(one, k[0].into(), k[1].into(), k[2].into(), k[3].into());
+    let (hi, lo) = (c(ATANHI), c(ATANLO));
+    let far = hi - (xr * (s1 + s2) - lo - xr);
+    let at = Lanes::select(small, near, far);
     let pos = PI - (at - PI_LO);
     let neg = (at - PI_LO) - PI;
-    Lanes::from_fn(|l| {
-        let (yl, xl) = (y.0[l], x.0[l]);
-        if !usual(yl, xl) {
-            return libm::atan2(yl, xl);
+    let y_neg: [bool; L] = std::array::from_fn(|l| y.0[l].is_sign_negative());
+    let x_neg: [bool; L] = std::array::from_fn(|l| x.0[l] < 0.0);
+    let right = Lanes::select(y_neg, -at, at);
+    let left = Lanes::select(y_neg, neg, pos);
+    let mut out = Lanes::select(x_neg, left, right);
+    let usual: [bool; L] = std::array::from_fn(|l| usual(y.0[l], x.0[l], a.0[l]));
+    if usual.iter().any(|u| !u) {
+        for l in (0..L).filter(|&l| !usual[l]) {
+            out.0[l] = libm::atan2(y.0[l], x.0[l]);
         }
-        match (yl.is_sign_negative(), xl < 0.0) {
-            (false, false) => at.0[l],
-            (true, false) => -at.0[l],
-            (false, true) => pos.0[l],
-            (true, true) => neg.0[l],
-        }
-    })
+    }
+    out
 }
 
 #[cfg(test)]
