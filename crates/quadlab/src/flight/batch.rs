@@ -134,6 +134,10 @@ impl Sensor for LaneSensor {
             Self::Noisy(s) => s.measure(t, truth),
         }
     }
+
+    fn is_perfect(&self) -> bool {
+        matches!(self, Self::Perfect(_))
+    }
 }
 
 /// Scales each lane's command by its rotors' true over nominal

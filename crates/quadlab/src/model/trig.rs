@@ -58,13 +58,19 @@ pub fn sincos(x: f64) -> (f64, f64) {
 /// `libm::sincos`) lane by lane: the kernels are the same generic code, run
 /// on all lanes at once, and a lane outside the kernels' range takes
 /// [`sincos`]'s own branch.
+///
+/// The tiny lanes' `(x, 1)` is selected lane-wise (a level heading is
+/// tiny at every step); only lanes beyond π/4 branch, to `libm::sincos`.
 #[inline(always)]
 pub fn sincos_lanes<const L: usize>(x: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
-    let (mut s, mut c) = (kernel_sin(x), kernel_cos(x));
-    for l in 0..L {
-        let ix = (x.0[l].to_bits() >> 32) as u32 & 0x7fff_ffff;
-        if !(TINY_HIGH..=PI_4_HIGH).contains(&ix) {
-            (s.0[l], c.0[l]) = sincos(x.0[l]);
+    let ix: [u32; L] = std::array::from_fn(|l| (x.0[l].to_bits() >> 32) as u32 & 0x7fff_ffff);
+    let tiny: [bool; L] = std::array::from_fn(|l| ix[l] < TINY_HIGH);
+    let far: [bool; L] = std::array::from_fn(|l| ix[l] > PI_4_HIGH);
+    let mut s = Lanes::select(tiny, x, kernel_sin(x));
+    let mut c = Lanes::select(tiny, Lanes::splat(1.0), kernel_cos(x));
+    if far.iter().any(|f| *f) {
+        for l in (0..L).filter(|&l| far[l]) {
+            (s.0[l], c.0[l]) = libm::sincos(x.0[l]);
         }
     }
     (s, c)

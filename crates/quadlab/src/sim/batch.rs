@@ -162,6 +162,24 @@ impl LaneLog {
         }
     }
 
+    /// Appends one sample whose state is lane `l` of `x` (the columns
+    /// read only the states they keep).
+    #[inline(always)]
+    fn push_lane<const L: usize>(
+        &mut self,
+        t: f64,
+        x: &[Lanes<L>; 12],
+        l: usize,
+        r: &StateVec,
+        u: &Input,
+        omega: [f64; 4],
+    ) {
+        match self {
+            Self::Trajectory(log) => log.push(t, &lane_of(x, l).into(), r, u, omega),
+            Self::Columns(log) => log.push_with(t, |i| x[i].0[l], r, u),
+        }
+    }
+
     /// The time of the last sample.
     fn last_t(&self) -> Option<f64> {
         match self {
@@ -206,7 +224,8 @@ pub struct Lane<S, D> {
 /// A lane's record of its run, as the scalar engine keeps it.
 struct Record {
     status: RunStatus,
-    /// The 12-state view of the lane's current state, when not `stale`.
+    /// The lane's initial 12-state until its first step (`stale` after
+    /// it: the view of its state is then formed when the run needs it).
     x: StateVec,
     stale: bool,
     r: StateVec,
@@ -286,6 +305,15 @@ where
         }
     });
     let mut active: [bool; L] = std::array::from_fn(|l| lanes[l].used && rec[l].status.completed());
+    // The 12-state of every lane as the controller and the log take it:
+    // the initial states at the first step, then the lane-wise view of
+    // `s`, formed only at a step that updates or logs.
+    let mut view = [Lanes::splat(0.0); 12];
+    for (l, lane) in lanes.iter().enumerate() {
+        set_lane(&mut view, l, lane.x0.as_slice());
+    }
+    // Perfect sensors hand the controller the view as it is.
+    let perfect = lanes.iter().all(|l| l.sensor.is_perfect());
     // Lanes with ideal rotors hold their output between updates.
     let held: [bool; L] = std::array::from_fn(|l| lanes[l].actuator.held_output().is_some());
     let all_held = held.iter().all(|h| *h);
@@ -299,22 +327,22 @@ where
     let mut k = 0usize;
     while k < steps && active.iter().any(|a| *a) {
         let t = k as f64 * dt;
-        if (to_update == 0 || to_log == 0) && (0..L).any(|l| active[l] && rec[l].stale) {
-            let v = plant.view(&s);
-            for (l, r) in rec.iter_mut().enumerate() {
-                if active[l] && r.stale {
-                    r.x = lane_of(&v, l).into();
-                    r.stale = false;
-                }
-            }
+        if (to_update == 0 || to_log == 0) && k > 0 {
+            view = plant.view(&s);
         }
         if to_update == 0 {
             to_update = ratio;
             let r = reference.at(t);
             for l in (0..L).filter(|&l| active[l]) {
                 rec[l].r = r;
-                let m = lanes[l].sensor.measure(t, &rec[l].x);
-                set_lane(&mut measured, l, m.as_slice());
+            }
+            if perfect {
+                measured = view;
+            } else {
+                for l in (0..L).filter(|&l| active[l]) {
+                    let m = lanes[l].sensor.measure(t, &lane_of(&view, l).into());
+                    set_lane(&mut measured, l, m.as_slice());
+                }
             }
             let u = controller.update(t, &measured, &r, active);
             if let Some(rotors) = &mut ideal {
@@ -382,7 +410,7 @@ where
                     active[l] = false;
                     continue;
                 }
-                lanes[l].log.push(t, &rec[l].x, &rec[l].r, &ua, omega);
+                lanes[l].log.push_lane(t, &view, l, &rec[l].r, &ua, omega);
             }
         }
         to_log -= 1;

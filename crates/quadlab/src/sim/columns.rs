@@ -75,6 +75,13 @@ impl ColumnLog {
     /// reference of the channels without one and the states not kept.
     #[inline(always)]
     pub fn push(&mut self, t: f64, x: &StateVec, r: &StateVec, u: &Input) {
+        self.push_with(t, |i| x[i], r, u);
+    }
+
+    /// [`push`](Self::push) with state `i` given by `x(i)`, asked only of
+    /// the states kept (the batched engine reads them out of its lanes).
+    #[inline(always)]
+    pub fn push_with(&mut self, t: f64, x: impl Fn(usize) -> f64, r: &StateVec, u: &Input) {
         let k = self.len;
         if k == self.t.len() {
             self.clear_more(k);
@@ -82,7 +89,7 @@ impl ColumnLog {
         self.t[k] = t;
         for (i, c) in self.x.iter_mut().enumerate() {
             if self.kept[i] {
-                c[k] = x[i];
+                c[k] = x(i);
             }
         }
         for (c, (_, i)) in self.reference.iter_mut().zip(REFERENCE_CHANNELS) {

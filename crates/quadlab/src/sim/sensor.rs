@@ -10,6 +10,13 @@ use crate::model::StateVec;
 pub trait Sensor: Send {
     /// The measurement handed to the controller at time `t`.
     fn measure(&mut self, t: f64, truth: &StateVec) -> StateVec;
+
+    /// Whether [`measure`](Self::measure) returns `truth` unchanged and
+    /// keeps no state, so that an engine may hand the controller the
+    /// state without asking (the batched engine does, lane-wise).
+    fn is_perfect(&self) -> bool {
+        false
+    }
 }
 
 /// Perfect, instantaneous measurement of the full state.
@@ -20,5 +27,9 @@ impl Sensor for PerfectSensor {
     #[inline]
     fn measure(&mut self, _t: f64, truth: &StateVec) -> StateVec {
         *truth
+    }
+
+    fn is_perfect(&self) -> bool {
+        true
     }
 }
