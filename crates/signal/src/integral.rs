@@ -58,10 +58,18 @@ pub fn itae(t: &[f64], e: &[f64]) -> Result<f64, MetricsError> {
 }
 
 fn trapz_unchecked(t: &[f64], f: impl Iterator<Item = f64>) -> f64 {
-    let f: Vec<f64> = f.collect();
+    // Each panel takes the previous sample of `f` as it goes (no copy of
+    // `f` into memory first); the panels and their sum are the same.
+    let mut f = f;
+    let Some(mut previous) = f.next() else {
+        return std::iter::empty::<f64>().sum();
+    };
     t.windows(2)
-        .zip(f.windows(2))
-        .map(|(tw, fw)| 0.5 * (tw[1] - tw[0]) * (fw[0] + fw[1]))
+        .zip(f)
+        .map(|(tw, f1)| {
+            let f0 = std::mem::replace(&mut previous, f1);
+            0.5 * (tw[1] - tw[0]) * (f0 + f1)
+        })
         .sum()
 }
 

@@ -336,15 +336,16 @@ where
             for l in (0..L).filter(|&l| active[l]) {
                 rec[l].r = r;
             }
-            if perfect {
-                measured = view;
+            let seen = if perfect {
+                &view
             } else {
                 for l in (0..L).filter(|&l| active[l]) {
                     let m = lanes[l].sensor.measure(t, &lane_of(&view, l).into());
                     set_lane(&mut measured, l, m.as_slice());
                 }
-            }
-            let u = controller.update(t, &measured, &r, active);
+                &measured
+            };
+            let u = controller.update(t, seen, &r, active);
             if let Some(rotors) = &mut ideal {
                 let live = active;
                 for l in (0..L).filter(|&l| live[l]) {
