@@ -101,6 +101,12 @@ pub enum MetricsError {
 
 /// Checks the common preconditions of every metric: equal lengths, at least
 /// two samples, finite values, strictly increasing time.
+///
+/// Every metric of a record calls this, so each test first runs over the
+/// whole slice without an early exit, in four independent accumulators
+/// (loops the compiler vectorizes: [`all_finite`], [`increasing`]), and
+/// the offending sample is looked for only when a test fails; the error is
+/// the same either way.
 pub(crate) fn validate_series(t: &[f64], y: &[f64]) -> Result<(), MetricsError> {
     if t.len() != y.len() {
         return Err(MetricsError::LengthMismatch {
@@ -113,6 +119,9 @@ pub(crate) fn validate_series(t: &[f64], y: &[f64]) -> Result<(), MetricsError> 
     }
     check_finite_slice("time", t)?;
     check_finite_slice("signal", y)?;
+    if increasing(t) {
+        return Ok(());
+    }
     for (index, pair) in t.windows(2).enumerate() {
         if pair[1] <= pair[0] {
             return Err(MetricsError::NonMonotonicTime {
@@ -125,7 +134,46 @@ pub(crate) fn validate_series(t: &[f64], y: &[f64]) -> Result<(), MetricsError> 
     Ok(())
 }
 
+/// Whether every element of `v` is finite: `x · 0` is ±0 for a finite
+/// `x` and NaN for an infinite or NaN one, and a sum with a NaN in it
+/// stays NaN.
+fn all_finite(v: &[f64]) -> bool {
+    let mut acc = [0.0_f64; 4];
+    let chunks = v.chunks_exact(4);
+    for x in chunks.remainder() {
+        acc[0] += x * 0.0;
+    }
+    for c in chunks {
+        for (a, x) in acc.iter_mut().zip(c) {
+            *a += x * 0.0;
+        }
+    }
+    acc.iter().all(|a| *a == 0.0)
+}
+
+/// Whether the finite `t` strictly increases: its smallest difference of
+/// neighbours is positive (the difference of two distinct doubles is never
+/// zero, by gradual underflow).
+fn increasing(t: &[f64]) -> bool {
+    let (earlier, later) = (&t[..t.len() - 1], &t[1..]);
+    let mut least = [f64::INFINITY; 4];
+    let (e4, l4) = (earlier.chunks_exact(4), later.chunks_exact(4));
+    for (a, b) in e4.remainder().iter().zip(l4.remainder()) {
+        least[0] = least[0].min(b - a);
+    }
+    for (ea, lb) in e4.zip(l4) {
+        for ((m, a), b) in least.iter_mut().zip(ea).zip(lb) {
+            let d = b - a;
+            *m = if d < *m { d } else { *m };
+        }
+    }
+    least.iter().all(|m| *m > 0.0)
+}
+
 fn check_finite_slice(what: &'static str, v: &[f64]) -> Result<(), MetricsError> {
+    if all_finite(v) {
+        return Ok(());
+    }
     match v.iter().position(|x| !x.is_finite()) {
         Some(index) => Err(MetricsError::NonFinite {
             what,
@@ -152,6 +200,77 @@ pub(crate) fn check_finite_arg(name: &'static str, value: f64) -> Result<(), Met
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The first precondition that fails, at its first sample: what the
+    /// whole-slice tests of [`validate_series`] must still report.
+    fn first_flaw(t: &[f64], y: &[f64]) -> Result<(), MetricsError> {
+        if let Some(index) = t.iter().position(|v| !v.is_finite()) {
+            let value = t[index];
+            return Err(MetricsError::NonFinite {
+                what: "time",
+                index,
+                value,
+            });
+        }
+        if let Some(index) = y.iter().position(|v| !v.is_finite()) {
+            let value = y[index];
+            return Err(MetricsError::NonFinite {
+                what: "signal",
+                index,
+                value,
+            });
+        }
+        match (1..t.len()).find(|&k| t[k] <= t[k - 1]) {
+            Some(index) => Err(MetricsError::NonMonotonicTime {
+                index,
+                previous: t[index - 1],
+                current: t[index],
+            }),
+            None => Ok(()),
+        }
+    }
+
+    #[test]
+    fn validation_finds_the_first_flaw_anywhere_in_a_long_record() {
+        let n = 37;
+        let clean_t: Vec<f64> = (0..n).map(|k| k as f64 * 0.25).collect();
+        let clean_y: Vec<f64> = (0..n).map(|k| (k as f64).sin()).collect();
+        let same = |t: &[f64], y: &[f64]| {
+            let (got, want) = (validate_series(t, y), first_flaw(t, y));
+            // NaN payloads compare unequal: compare the reports.
+            assert_eq!(format!("{got:?}"), format!("{want:?}"));
+        };
+        same(&clean_t, &clean_y);
+        // Differences that overflow, and neighbours one ulp apart (a
+        // subnormal difference is still positive).
+        let tiny = f64::from_bits(1);
+        for t in [
+            [-1.7e308, 1.7e308, f64::MAX],
+            [1.7e308, -1.7e308, 0.0],
+            [0.0, tiny, 2.0 * tiny],
+            [0.0, tiny, tiny],
+            [-tiny, -0.0, 0.0],
+        ] {
+            same(&t, &[0.0; 3]);
+        }
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for k in 0..n {
+                for j in [k, (k + 5) % n] {
+                    let (mut t, mut y) = (clean_t.clone(), clean_y.clone());
+                    t[k] = bad;
+                    y[j] = bad;
+                    same(&t, &y);
+                    same(&clean_t, &y);
+                    // A time flaw after a repeated sample, and before one.
+                    let mut t = clean_t.clone();
+                    t[j] = t[j.saturating_sub(1)];
+                    same(&t, &clean_y);
+                    t[k] = bad;
+                    same(&t, &clean_y);
+                }
+            }
+        }
+    }
 
     #[test]
     fn validation_reports_each_precondition() {
