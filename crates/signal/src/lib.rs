@@ -102,11 +102,11 @@ pub enum MetricsError {
 /// Checks the common preconditions of every metric: equal lengths, at least
 /// two samples, finite values, strictly increasing time.
 ///
-/// Every metric of a record calls this, so each test first runs over the
-/// whole slice without an early exit, in four independent accumulators
-/// (loops the compiler vectorizes: [`all_finite`], [`increasing`]), and
-/// the offending sample is looked for only when a test fails; the error is
-/// the same either way.
+/// Every metric of a record calls this, so the usual case, a clean record,
+/// is decided in two passes without an early exit that the compiler
+/// vectorizes ([`rises`] over `t`, [`all_finite`] over `y`); only a record
+/// that fails is searched for its first flaw, and the error is the same
+/// either way.
 pub(crate) fn validate_series(t: &[f64], y: &[f64]) -> Result<(), MetricsError> {
     if t.len() != y.len() {
         return Err(MetricsError::LengthMismatch {
@@ -117,11 +117,11 @@ pub(crate) fn validate_series(t: &[f64], y: &[f64]) -> Result<(), MetricsError> 
     if t.len() < 2 {
         return Err(MetricsError::TooFewSamples { len: t.len() });
     }
-    check_finite_slice("time", t)?;
-    check_finite_slice("signal", y)?;
-    if increasing(t) {
+    if t[0].is_finite() && t[t.len() - 1].is_finite() && rises(t) && all_finite(y) {
         return Ok(());
     }
+    check_finite_slice("time", t)?;
+    check_finite_slice("signal", y)?;
     for (index, pair) in t.windows(2).enumerate() {
         if pair[1] <= pair[0] {
             return Err(MetricsError::NonMonotonicTime {
@@ -138,8 +138,8 @@ pub(crate) fn validate_series(t: &[f64], y: &[f64]) -> Result<(), MetricsError> 
 /// `x` and NaN for an infinite or NaN one, and a sum with a NaN in it
 /// stays NaN.
 fn all_finite(v: &[f64]) -> bool {
-    let mut acc = [0.0_f64; 4];
     let chunks = v.chunks_exact(4);
+    let mut acc = [0.0_f64; 4];
     for x in chunks.remainder() {
         acc[0] += x * 0.0;
     }
@@ -151,29 +151,27 @@ fn all_finite(v: &[f64]) -> bool {
     acc.iter().all(|a| *a == 0.0)
 }
 
-/// Whether the finite `t` strictly increases: its smallest difference of
-/// neighbours is positive (the difference of two distinct doubles is never
-/// zero, by gradual underflow).
-fn increasing(t: &[f64]) -> bool {
+/// Whether every difference of neighbours in `t` is positive, a NaN one
+/// failing. With finite ends this is a finite, strictly increasing `t`:
+/// a NaN sample makes its differences NaN, an infinite one inside makes
+/// the next difference NaN or negative, and two distinct finite doubles
+/// never differ by zero (gradual underflow), so `b − a > 0` is `b > a`.
+fn rises(t: &[f64]) -> bool {
     let (earlier, later) = (&t[..t.len() - 1], &t[1..]);
-    let mut least = [f64::INFINITY; 4];
     let (e4, l4) = (earlier.chunks_exact(4), later.chunks_exact(4));
+    let mut up = [true; 4];
     for (a, b) in e4.remainder().iter().zip(l4.remainder()) {
-        least[0] = least[0].min(b - a);
+        up[0] &= b - a > 0.0;
     }
     for (ea, lb) in e4.zip(l4) {
-        for ((m, a), b) in least.iter_mut().zip(ea).zip(lb) {
-            let d = b - a;
-            *m = if d < *m { d } else { *m };
+        for ((u, a), b) in up.iter_mut().zip(ea).zip(lb) {
+            *u &= b - a > 0.0;
         }
     }
-    least.iter().all(|m| *m > 0.0)
+    up.iter().all(|u| *u)
 }
 
 fn check_finite_slice(what: &'static str, v: &[f64]) -> Result<(), MetricsError> {
-    if all_finite(v) {
-        return Ok(());
-    }
     match v.iter().position(|x| !x.is_finite()) {
         Some(index) => Err(MetricsError::NonFinite {
             what,
