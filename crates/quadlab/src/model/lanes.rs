@@ -75,6 +75,16 @@ impl<const L: usize> Lanes<L> {
         self.map(|v| v.clamp(lo, hi))
     }
 
+    /// Whether each lane is finite (neither infinite nor NaN).
+    #[inline(always)]
+    pub fn is_finite(self) -> [bool; L] {
+        let mut m = [false; L];
+        for (o, v) in m.iter_mut().zip(self.0) {
+            *o = v.is_finite();
+        }
+        m
+    }
+
     /// Lane `l` is `a[l]` where `mask[l]`, else `b[l]`.
     #[inline(always)]
     pub fn select(mask: [bool; L], a: Self, b: Self) -> Self {
@@ -172,6 +182,7 @@ mod tests {
                 assert!(same, "lane {l}: {got:e} vs {want:e}");
             }
         }
+        assert_eq!(a.is_finite(), [true, true, true, false]);
         let m = Lanes::select([true, false, true, false], a, b);
         assert_eq!(m.0[1], 0.0);
         assert_eq!(m.0[2], 3.0);

@@ -347,8 +347,16 @@ where
             };
             let u = controller.update(t, seen, &r, active);
             if let Some(rotors) = &mut ideal {
+                // The lanes with a non-finite output, found lane-wise; only
+                // theirs are searched for the quantity to name.
+                let mut finite = [true; L];
+                for ui in &u {
+                    for (f, ok) in finite.iter_mut().zip(ui.is_finite()) {
+                        *f &= ok;
+                    }
+                }
                 let live = active;
-                for l in (0..L).filter(|&l| live[l]) {
+                for l in (0..L).filter(|&l| live[l] && !finite[l]) {
                     if let Some(i) = (0..4).find(|&i| !u[i].0[l].is_finite()) {
                         let quantity = format!("controller output {}", INPUT_NAMES[i]);
                         rec[l].stop(t, Divergence::NonFinite { quantity });
