@@ -202,21 +202,11 @@ mod tests {
     /// The first precondition that fails, at its first sample: what the
     /// whole-slice tests of [`validate_series`] must still report.
     fn first_flaw(t: &[f64], y: &[f64]) -> Result<(), MetricsError> {
-        if let Some(index) = t.iter().position(|v| !v.is_finite()) {
-            let value = t[index];
-            return Err(MetricsError::NonFinite {
-                what: "time",
-                index,
-                value,
-            });
-        }
-        if let Some(index) = y.iter().position(|v| !v.is_finite()) {
-            let value = y[index];
-            return Err(MetricsError::NonFinite {
-                what: "signal",
-                index,
-                value,
-            });
+        for (what, v) in [("time", t), ("signal", y)] {
+            if let Some(index) = v.iter().position(|x| !x.is_finite()) {
+                let value = v[index];
+                return Err(MetricsError::NonFinite { what, index, value });
+            }
         }
         match (1..t.len()).find(|&k| t[k] <= t[k - 1]) {
             Some(index) => Err(MetricsError::NonMonotonicTime {
