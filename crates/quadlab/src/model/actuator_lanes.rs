@@ -13,7 +13,7 @@
 //! or motor lag keeps the scalar actuators (`sim::batch`).
 
 use super::actuator::{Actuator, Demand};
-use super::lanes::Lanes;
+use super::lanes::{Lanes, lane_of};
 use super::mixer::squares;
 
 /// The ideal rotors of `L` lanes: their current command and what their
@@ -137,7 +137,7 @@ impl<const L: usize> IdealRotorsLanes<L> {
     /// [`Actuator::output_at`] and [`Actuator::speeds_at`]).
     #[inline(always)]
     pub fn output(&self, l: usize) -> ([f64; 4], [f64; 4]) {
-        (self.applied.map(|v| v.0[l]), self.omega.map(|v| v.0[l]))
+        (lane_of(&self.applied, l), lane_of(&self.omega, l))
     }
 
     /// Lane `l`'s demand record.

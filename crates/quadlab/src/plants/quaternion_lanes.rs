@@ -117,14 +117,23 @@ impl<const L: usize> LanePlant<13, L> for QuaternionLanes<L> {
     /// NaN), and a finite unit quaternion gives finite entries.
     #[inline(always)]
     fn within(&self, s: &[Lanes<L>; 13], limits: &StateVec) -> [bool; L] {
+        // Each bounded entry of the state and its entry of the view.
+        const PAIRS: [(usize, usize); 9] = [
+            (qidx::POS, idx::X),
+            (qidx::POS + 1, idx::Y),
+            (qidx::POS + 2, idx::Z),
+            (qidx::VEL, idx::VX),
+            (qidx::VEL + 1, idx::VY),
+            (qidx::VEL + 2, idx::VZ),
+            (qidx::RATE, idx::P),
+            (qidx::RATE + 1, idx::Q),
+            (qidx::RATE + 2, idx::R),
+        ];
         let mut ok = [true; L];
-        let pairs = (0..3)
-            .map(|k| (qidx::POS + k, idx::X + k))
-            .chain((0..3).map(|k| (qidx::VEL + k, idx::VX + k)))
-            .chain((0..3).map(|k| (qidx::RATE + k, idx::P + k)));
-        for (i, j) in pairs {
+        for (i, j) in PAIRS {
+            let limit = limits[j];
             for (o, v) in ok.iter_mut().zip(s[i].0) {
-                *o &= v.abs() <= limits[j];
+                *o &= v.abs() <= limit;
             }
         }
         let angles_unbounded = [idx::PHI, idx::THETA, idx::PSI]
