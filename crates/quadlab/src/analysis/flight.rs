@@ -43,7 +43,8 @@ use super::step::{
     RegulationInfo, StepInfo, StepInfoOptions, band_settling_time, regulation_info, step_info,
 };
 use crate::model::state::{STATE_NAMES, idx};
-use crate::model::{Demand, Input, StateVec};
+use crate::model::{Demand, StateVec};
+use crate::sim::columns::effort_integrand;
 use crate::sim::reference::REFERENCE_CHANNELS;
 use crate::sim::{RunStatus, Setpoints, SimResult};
 use crate::validate::{FieldError, positive};
@@ -476,14 +477,6 @@ fn channel(
         peak_deviation: dev,
         peak_time: t[k],
     })
-}
-
-/// The control effort's integrand at one sample, `‖u − u_hover‖²` (thrust
-/// about hover, the torques about zero).
-pub(crate) fn effort_integrand(u: &Input, hover_thrust: f64) -> f64 {
-    let mut d = *u;
-    d[0] -= hover_thrust;
-    d.norm_squared()
 }
 
 /// The fraction of the flight's control updates the rotors saturated (0

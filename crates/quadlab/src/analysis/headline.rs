@@ -17,14 +17,15 @@
 //! every kind of channel.
 
 use super::flight::{
-    ReferenceFit, Role, SETTLING_THRESHOLD, SuccessBands, effort_integrand, longest_settling,
-    peak_deviation, peak_tilt, peak_tilt_of, saturated_fraction,
+    ReferenceFit, Role, SETTLING_THRESHOLD, SuccessBands, longest_settling, peak_deviation,
+    peak_tilt, peak_tilt_of, saturated_fraction,
 };
 use super::integral::{iae, trapz};
 use super::peaks::overshoot_peaks;
 use super::step::{StepInfoOptions, regulation_info, step_info};
 use crate::model::state::idx;
-use crate::model::{Demand, Input, StateVec};
+use crate::model::{Demand, StateVec};
+use crate::sim::columns::{ReferenceColumn, effort_integrand};
 use crate::sim::reference::REFERENCE_CHANNELS;
 use crate::sim::{ColumnLog, Setpoints, SimResult, Trajectory};
 
@@ -177,9 +178,11 @@ impl Judged {
 }
 
 /// What the headline figures read of a flight's log: the time, a state's
-/// column, a reference channel's reference column, the applied wrench and
-/// the tilt angles. A [`Trajectory`] gathers its columns out of its rows;
-/// a [`ColumnLog`] lends them as they are. Both hold the same values of a
+/// column, a reference channel's reference column, the control effort and
+/// the tilt angles. A [`Trajectory`] gathers its columns out of its rows
+/// and integrates the effort from its wrench column; a [`ColumnLog`] lends
+/// its columns as they are (a constant reference as its value) and its
+/// effort as summed while it logged. Both hold the same values of a
 /// flight, so the figures have the same bits from either.
 pub trait HeadlineLog {
     /// Time of each sample.
@@ -188,9 +191,10 @@ pub trait HeadlineLog {
     fn state<'a>(&'a self, i: usize, buf: &'a mut Vec<f64>) -> &'a [f64];
     /// The reference of state `i`, one of
     /// [`REFERENCE_CHANNELS`] (gathered into `buf` if need be).
-    fn reference<'a>(&'a self, i: usize, buf: &'a mut Vec<f64>) -> &'a [f64];
-    /// The applied wrench of each sample.
-    fn wrench(&self) -> &[Input];
+    fn reference<'a>(&'a self, i: usize, buf: &'a mut Vec<f64>) -> ReferenceColumn<'a>;
+    /// `∫‖U − U_hover‖² dt` over the samples by `quadlab_signal::trapz`,
+    /// 0 where `trapz` fails (`buf`: room for the integrand if need be).
+    fn control_effort(&self, hover_thrust: f64, buf: &mut Vec<f64>) -> f64;
     /// [`peak_tilt`] of the logged states.
     fn peak_tilt(&self) -> f64;
 }
@@ -206,14 +210,16 @@ impl HeadlineLog for Trajectory {
         buf
     }
 
-    fn reference<'a>(&'a self, i: usize, buf: &'a mut Vec<f64>) -> &'a [f64] {
+    fn reference<'a>(&'a self, i: usize, buf: &'a mut Vec<f64>) -> ReferenceColumn<'a> {
         buf.clear();
         buf.extend(self.reference.iter().map(|r| r[i]));
-        buf
+        ReferenceColumn::Samples(buf)
     }
 
-    fn wrench(&self) -> &[Input] {
-        &self.u
+    fn control_effort(&self, hover_thrust: f64, buf: &mut Vec<f64>) -> f64 {
+        buf.clear();
+        buf.extend(self.u.iter().map(|u| effort_integrand(u, hover_thrust)));
+        trapz(&self.t, buf).unwrap_or(0.0)
     }
 
     fn peak_tilt(&self) -> f64 {
@@ -232,12 +238,16 @@ impl HeadlineLog for ColumnLog {
         ColumnLog::state(self, i).unwrap_or_default()
     }
 
-    fn reference<'a>(&'a self, i: usize, _buf: &'a mut Vec<f64>) -> &'a [f64] {
-        self.reference_of(i).unwrap_or_default()
+    fn reference<'a>(&'a self, i: usize, _buf: &'a mut Vec<f64>) -> ReferenceColumn<'a> {
+        self.reference_of(i)
+            .unwrap_or(ReferenceColumn::Samples(&[]))
     }
 
-    fn wrench(&self) -> &[Input] {
-        ColumnLog::wrench(self)
+    /// The effort the log summed as it went, about the hover thrust it was
+    /// given ([`ColumnLog::keep_states`]), which must be `hover_thrust`.
+    fn control_effort(&self, hover_thrust: f64, _buf: &mut Vec<f64>) -> f64 {
+        debug_assert_eq!(hover_thrust.to_bits(), self.hover_thrust().to_bits());
+        ColumnLog::control_effort(self)
     }
 
     fn peak_tilt(&self) -> f64 {
@@ -270,29 +280,29 @@ struct Columns {
     e: Vec<f64>,
 }
 
-/// IAE of `r − y` (`r` zero for a channel without a reference, as
-/// [`flight_metrics`] takes it) when `wanted`, else only whether it exists
-/// (`e` finite, [`iae`]'s own check on top of the time checks every figure
-/// makes); `Err` when it does not.
+/// IAE of `r − y` (`r` a constant zero for a channel without a reference,
+/// as [`flight_metrics`] takes it) when `wanted`, else only whether it
+/// exists (`e` finite, [`iae`]'s own check on top of the time checks every
+/// figure makes); `Err` when it does not.
 fn iae_of(
     e: &mut Vec<f64>,
     t: &[f64],
     y: &[f64],
-    r: Option<&[f64]>,
+    r: ReferenceColumn<'_>,
     wanted: bool,
 ) -> Result<Option<f64>, ()> {
-    // The two cases written out, so each is one plain loop over slices.
+    // The cases written out, so each is one plain loop over slices.
     if !wanted {
         let finite = match r {
-            Some(r) => r.iter().zip(y).all(|(r, v)| (r - v).is_finite()),
-            None => y.iter().all(|v| (0.0 - v).is_finite()),
+            ReferenceColumn::Samples(r) => r.iter().zip(y).all(|(r, v)| (r - v).is_finite()),
+            ReferenceColumn::Constant(r) => y.iter().all(|v| (r - v).is_finite()),
         };
         return if finite { Ok(None) } else { Err(()) };
     }
     e.clear();
     match r {
-        Some(r) => e.extend(r.iter().zip(y).map(|(r, v)| r - v)),
-        None => e.extend(y.iter().map(|v| 0.0 - v)),
+        ReferenceColumn::Samples(r) => e.extend(r.iter().zip(y).map(|(r, v)| r - v)),
+        ReferenceColumn::Constant(r) => e.extend(y.iter().map(|v| r - v)),
     }
     iae(t, e).map(Some).map_err(|_| ())
 }
@@ -312,11 +322,20 @@ fn judge<G: HeadlineLog + ?Sized>(
 ) -> Judged {
     let t = log.time();
     let is_reference = REFERENCE_CHANNELS.iter().any(|(_, j)| *j == i);
-    let r = is_reference.then(|| log.reference(i, &mut cols.r));
-    let target = match (r, t.is_empty()) {
-        (_, true) => return Judged::unavailable(),
-        (Some(r), false) => r[r.len() - 1],
-        (None, false) => 0.0,
+    if t.is_empty() {
+        return Judged::unavailable();
+    }
+    let r = if is_reference {
+        log.reference(i, &mut cols.r)
+    } else {
+        ReferenceColumn::Constant(0.0)
+    };
+    let target = match r {
+        ReferenceColumn::Samples(r) => match r.last() {
+            Some(v) => *v,
+            None => return Judged::unavailable(),
+        },
+        ReferenceColumn::Constant(v) => v,
     };
     let role = Role::of(target, x0, setpoints.profile(i).is_some());
     if role == Role::Quiet && !reported {
@@ -333,12 +352,12 @@ fn judge<G: HeadlineLog + ?Sized>(
     judged.unwrap_or(Judged::unavailable())
 }
 
-/// One channel's samples: time, state and reference (`None`: zero).
+/// One channel's samples: time, state and reference.
 #[derive(Clone, Copy)]
 struct Series<'a> {
     t: &'a [f64],
     y: &'a [f64],
-    r: Option<&'a [f64]>,
+    r: ReferenceColumn<'a>,
 }
 
 /// The figures of the samples of a channel of `role` (`band`: its
@@ -473,18 +492,12 @@ pub fn headline_from<G: HeadlineLog + ?Sized>(
             _ => {}
         }
     }
-    cols.e.clear();
-    cols.e.extend(
-        log.wrench()
-            .iter()
-            .map(|u| effort_integrand(u, hover_thrust)),
-    );
     Headline {
         success,
         z,
         psi,
         settling_time_max: longest_settling(settlings),
-        control_effort: trapz(log.time(), &cols.e).unwrap_or(0.0),
+        control_effort: log.control_effort(hover_thrust, &mut cols.e),
         peak_rotor_speed: result.peak_rotor_speed,
         saturated_fraction: saturated_fraction(result),
         peak_tilt_deg: log.peak_tilt().to_degrees(),
@@ -556,7 +569,7 @@ mod tests {
     /// from `x0` tracking `sp`.
     fn columns(traj: &Trajectory, x0: &StateVec, sp: &Setpoints) -> ColumnLog {
         let mut log = ColumnLog::default();
-        log.keep_states(headline_states(x0, sp));
+        log.keep_states(headline_states(x0, sp), 9.81);
         log.clear_for(traj.len());
         for k in 0..traj.len() {
             log.push(traj.t[k], &traj.x[k], &traj.reference[k], &traj.u[k]);
@@ -581,7 +594,8 @@ mod tests {
     /// Every role: z steps (underdamped: peaks), ψ steps and never settles,
     /// x holds, y holds and drifts out of its band, φ and θ regulate (one
     /// settles, one does not), the rest quiet or wobbling inside their
-    /// targets; then ψ held instead, z without a profile, a channel that
+    /// targets; then ψ held instead, z without a profile, z's reference
+    /// stepping during the flight, a channel that
     /// is unavailable (its step ends on its start), and a log of one
     /// sample.
     #[test]
@@ -622,6 +636,20 @@ mod tests {
         check(shape, &held, &x0, &tight);
         let no_z = Setpoints::new().with(RefChannel::Psi, step(0.3));
         check(shape, &no_z, &x0, &bands);
+        // A reference that changes during the flight (z's step at 1 s) is
+        // logged as a column, not as one value.
+        let late = ChannelProfile::Step {
+            value: 0.45,
+            time: 1.0,
+            initial: 0.1,
+        };
+        let late = Setpoints::new().with(RefChannel::Z, late).holding(&x0);
+        check(shape, &late, &x0, &bands);
+        let log = columns(&flight(shape, &late).trajectory, &x0, &late);
+        assert!(matches!(
+            log.reference_of(idx::Z),
+            Some(ReferenceColumn::Samples(_))
+        ));
         // z returns exactly to its start: its step info is unavailable.
         let back = |i: usize, t: f64| {
             if i == idx::Z {

@@ -111,7 +111,10 @@ pub fn fly_keys(
         } else {
             let s = &scenarios[i];
             let mut log = logs.pop().unwrap_or_default();
-            log.keep_states(headline_states(&s.x0, &s.reference));
+            log.keep_states(
+                headline_states(&s.x0, &s.reference),
+                s.params.hover_thrust(),
+            );
             LaneLog::Columns(log)
         }
     };
