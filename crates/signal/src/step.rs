@@ -354,7 +354,7 @@ fn first_crossing(t: &[f64], d: &[f64], level: f64, mode: CrossingTime) -> Optio
 /// First time after which `|y - target| <= band` for the rest of the record.
 fn settling_time(t: &[f64], y: &[f64], target: f64, band: f64, mode: CrossingTime) -> Option<f64> {
     let err = |k: usize| (y[k] - target).abs();
-    let Some(j) = (0..y.len()).rev().find(|&k| err(k) > band) else {
+    let Some(j) = last_outside(y, target, band) else {
         return Some(t[0]);
     };
     if j + 1 == y.len() {
@@ -369,6 +369,31 @@ fn settling_time(t: &[f64], y: &[f64], target: f64, band: f64, mode: CrossingTim
         }
     }
 }
+
+/// The last index `k` with `|y[k] - target| > band` (a NaN is not
+/// outside). From the end, a chunk of [`SCAN_CHUNK`] samples at a time is
+/// tested in one loop that vectorizes, and only the chunk that has such a
+/// sample is searched, from its end: the index a backward search sample by
+/// sample finds, with a fraction of its instructions on a record that
+/// settles early (the settling time scans everything after it).
+fn last_outside(y: &[f64], target: f64, band: f64) -> Option<usize> {
+    let outside = |v: f64| (v - target).abs() > band;
+    let chunks = y.chunks_exact(SCAN_CHUNK);
+    let tail = y.len() - chunks.remainder().len();
+    if let Some(k) = chunks.remainder().iter().rposition(|v| outside(*v)) {
+        return Some(tail + k);
+    }
+    for (c, chunk) in chunks.enumerate().rev() {
+        if chunk.iter().fold(false, |any, v| any | outside(*v)) {
+            let k = chunk.iter().rposition(|v| outside(*v))?;
+            return Some(c * SCAN_CHUNK + k);
+        }
+    }
+    None
+}
+
+/// The samples [`last_outside`] tests at once: two AVX2 vectors.
+const SCAN_CHUNK: usize = 8;
 
 /// First time after which `|y(t) - target| <= band` holds for the rest of
 /// the record (an absolute band), linearly interpolated at the band edge as
@@ -417,6 +442,45 @@ fn first_argmax_abs(values: impl Iterator<Item = f64>) -> (usize, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The chunked backward search finds the index a search sample by
+    /// sample finds: records of every length around the chunk size and
+    /// beyond, outside samples anywhere (first, last, in a remainder, none),
+    /// NaN samples, and a band that nothing or everything is outside of.
+    #[test]
+    fn last_outside_is_the_backward_search() {
+        let naive = |y: &[f64], target: f64, band: f64| {
+            (0..y.len()).rev().find(|&k| (y[k] - target).abs() > band)
+        };
+        // A deterministic scramble of sample k (no random crate needed).
+        let noise = |k: usize, seed: u64| {
+            let h = (k as u64 ^ seed).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            (h >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in (0..40).chain([100, 1001, 4096]) {
+            for seed in 0..12_u64 {
+                let mut y: Vec<f64> = (0..n).map(|k| 0.5 + 0.01 * noise(k, seed)).collect();
+                // A few samples outside the band 0.5 ± 0.1, at places the
+                // seed picks (or none), one NaN.
+                for m in 0..(seed % 4) as usize {
+                    if n > 0 {
+                        let k = (noise(m, seed + 99) * n as f64) as usize % n;
+                        y[k] = if m % 2 == 0 { 0.9 } else { 0.1 };
+                    }
+                }
+                if seed % 3 == 0 && n > 2 {
+                    y[n / 2] = f64::NAN;
+                }
+                for band in [0.1, 0.0, 1.0] {
+                    assert_eq!(
+                        last_outside(&y, 0.5, band),
+                        naive(&y, 0.5, band),
+                        "{n} {seed} {band}"
+                    );
+                }
+            }
+        }
+    }
 
     fn grid(t_end: f64, dt: f64) -> Vec<f64> {
         let n = (t_end / dt).round() as usize;
