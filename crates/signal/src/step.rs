@@ -384,15 +384,17 @@ fn last_outside(y: &[f64], target: f64, band: f64) -> Option<usize> {
         return Some(tail + k);
     }
     for (c, chunk) in chunks.enumerate().rev() {
-        if chunk.iter().fold(false, |any, v| any | outside(*v)) {
-            let k = chunk.iter().rposition(|v| outside(*v))?;
+        if chunk.iter().fold(false, |any, v| any | outside(*v))
+            && let Some(k) = chunk.iter().rposition(|v| outside(*v))
+        {
             return Some(c * SCAN_CHUNK + k);
         }
     }
     None
 }
 
-/// The samples [`last_outside`] tests at once: two AVX2 vectors.
+/// The samples [`last_outside`] tests at once: four SSE2 vectors in the
+/// baseline x86-64 build this crate is compiled for.
 const SCAN_CHUNK: usize = 8;
 
 /// First time after which `|y(t) - target| <= band` holds for the rest of

@@ -244,9 +244,15 @@ impl HeadlineLog for ColumnLog {
     }
 
     /// The effort the log summed as it went, about the hover thrust it was
-    /// given ([`ColumnLog::keep_states`]), which must be `hover_thrust`.
+    /// given ([`ColumnLog::keep_states`]), which must be `hover_thrust`: a
+    /// caller that gave it another one has a bug no later step could
+    /// repair, so it stops here rather than report a wrong effort.
     fn control_effort(&self, hover_thrust: f64, _buf: &mut Vec<f64>) -> f64 {
-        debug_assert_eq!(hover_thrust.to_bits(), self.hover_thrust().to_bits());
+        assert_eq!(
+            hover_thrust.to_bits(),
+            self.hover_thrust().to_bits(),
+            "the column log summed the effort about another hover thrust"
+        );
         ColumnLog::control_effort(self)
     }
 

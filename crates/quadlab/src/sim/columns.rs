@@ -32,7 +32,8 @@
 //! either log (tested here and in `analysis::headline`).
 //!
 //! The columns are allocated once and reused from flight to flight (a
-//! sample overwrites the previous flight's), all with one length.
+//! sample overwrites the previous flight's); the columns in use — the
+//! time, the states kept, the references that vary — have one length.
 
 use crate::model::{Input, StateVec};
 use crate::sim::reference::REFERENCE_CHANNELS;
@@ -277,8 +278,10 @@ mod tests {
     const HOVER: f64 = 9.81;
 
     /// `n` samples from `shift` on, into `cols` and a full log: the
-    /// reference of x varies from sample 7 on, z's from the second, y's
-    /// and ψ's never (ψ's a NaN); `u(k)` is sample `k`'s wrench and
+    /// reference of x differs at samples 7 and 8 and then returns to its
+    /// first value, z's changes at the second sample, y's is −0 throughout,
+    /// ψ's a NaN up to sample 2000 and 1.5 from there (past the announced
+    /// length of a log that grows); `u(k)` is sample `k`'s wrench and
     /// `time(k)` its time.
     fn fill_with(
         cols: &mut ColumnLog,
@@ -292,10 +295,10 @@ mod tests {
             let f = k as f64 + shift;
             let x = StateVec::from_fn(|i, _| f * 10.0 + i as f64);
             let mut r = StateVec::from_fn(|i, _| -0.5 * i as f64);
-            r[0] = if k < 7 { 0.25 } else { -f };
+            r[0] = if (7..9).contains(&k) { -f } else { 0.25 };
             r[1] = -0.0;
             r[2] = if k == 0 { 1.0 } else { 0.45 };
-            r[5] = f64::NAN;
+            r[5] = if k < 2000 { f64::NAN } else { 1.5 };
             let u = u(f);
             full.push(time(f), &x, &r, &u, [f; 4]);
             cols.push(time(f), &x, &r, &u);
@@ -362,6 +365,10 @@ mod tests {
         cols.clear_for(10);
         let full = fill(&mut cols, 3000, 1.0);
         same(&cols, &full, kept);
+        assert!(matches!(
+            cols.reference_of(5),
+            Some(ReferenceColumn::Samples(_))
+        ));
         // Fewer samples than a reference needs to vary, then none.
         for n in [5, 1, 0] {
             cols.clear_for(n);
