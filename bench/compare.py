@@ -478,19 +478,20 @@ def dense_main(args, exe, root):
             # One round times each program once, and the best of the
             # interleaved rounds is kept: a VM whose speed drifts over the
             # minutes of a run then slows all of them alike.
-            t_sp = t_all = t_nom = math.inf
+            t_sp = t_all = t_nom = t_wall = math.inf
             t_base = math.inf if args.baseline else None
             print(f"dense {n}x{m}: {args.repeats} interleaved rounds ...", file=sys.stderr)
             for _ in range(args.repeats):
                 t_sp = min(t_sp, sp_timer.timeit(number) / number)
-                t_all = min(t_all, wall_and_cpu(cmd, root, "quadlab lqr --system")[1])
+                wall, cpu = wall_and_cpu(cmd, root, "quadlab lqr --system")
+                t_all, t_wall = min(t_all, cpu), min(t_wall, wall)
                 t_nom = min(t_nom, wall_and_cpu(cmd + ["--no-margins"], root,
                                                 "quadlab lqr --system")[1])
                 if args.baseline:
                     t_base = min(t_base, wall_and_cpu([args.baseline] + cmd[1:], root,
                                                       "baseline lqr")[1])
             p_ql = np.array(ql["P"])
-            rows.append((n, m, t_sp, t_all, t_nom, t_base,
+            rows.append((n, m, t_sp, t_all, t_wall, t_nom, t_base,
                          care_residual(a, b, q, r, p_sp), care_residual(a, b, q, r, p_ql),
                          ql["residual"],
                          np.max(np.abs(p_ql - p_sp)) / np.max(np.abs(p_sp))))
@@ -500,14 +501,17 @@ def dense_main(args, exe, root):
     w(f"Python {platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}, "
       f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}; best of "
       f"{args.repeats} interleaved rounds, CPU time")
-    w(f"  {'system':<9} {'SciPy CARE':>11} {'quadlab lqr':>12} {'ratio':>7} {'--no-margins':>13} "
-      f"{'ratio':>7} {'baseline':>10} {'res SciPy':>10} {'res quadlab':>12} {'dP/|P|':>8}")
-    for n, m, t_sp, t_all, t_nom, t_base, r_sp, r_ql, r_own, dp in rows:
+    w(f"  {'system':<9} {'SciPy CARE':>11} {'quadlab lqr':>12} {'ratio':>7} {'its wall':>9} "
+      f"{'--no-margins':>13} {'ratio':>7} {'baseline':>10} {'res SciPy':>10} {'res quadlab':>12} "
+      f"{'dP/|P|':>8}")
+    for n, m, t_sp, t_all, t_wall, t_nom, t_base, r_sp, r_ql, r_own, dp in rows:
         base = fmt_t(t_base) if t_base is not None else "-"
         w(f"  {f'{n}x{m}':<9} {fmt_t(t_sp):>11} {fmt_t(t_all):>12} {t_all / t_sp:>6.2f}x "
-          f"{fmt_t(t_nom):>13} {t_nom / t_sp:>6.2f}x {base:>10} {r_sp:>10.1e} {r_ql:>12.1e} "
-          f"{dp:>8.1e}")
+          f"{fmt_t(t_wall):>9} {fmt_t(t_nom):>13} {t_nom / t_sp:>6.2f}x {base:>10} "
+          f"{r_sp:>10.1e} {r_ql:>12.1e} {dp:>8.1e}")
     w("  ratio = quadlab whole process / SciPy solve_continuous_are alone, CPU time (< 1: quadlab faster);")
+    w("  its wall = quadlab lqr's wall time, best of the rounds (its margins run beside the "
+      "sampled-data check, on every core)")
     w("  residuals recomputed in NumPy (quadlab's relative residual); dP = max|P_quadlab - P_scipy|")
     return 0
 

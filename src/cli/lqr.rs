@@ -281,20 +281,29 @@ pub fn run(args: &LqrArgs) -> Result<(), CliError> {
             stages.stage("closed-loop eigenvalues");
             let poles =
                 stability::closed_loop_poles(&sys.a, &sys.b, &sol.k).map_err(stability_error)?;
-            stages.stage("sampled-data check and stable-period scan");
-            let check = stability::sampled_data_check(&sys.a, &sys.b, &sol.k, check_period);
-            let (margins, margins_skipped) = if args.no_margins {
-                (None, Some("skipped (--no-margins)".to_string()))
+            // The two analyses of the design are independent: they run side
+            // by side (and the margins' input loops among themselves).
+            if args.no_margins {
+                stages.stage("sampled-data check and stable-period scan");
             } else {
                 stages.stage(&format!(
-                    "loop margins: one frequency sweep per input, {ninputs} inputs \
-                     (--no-margins skips them)"
+                    "sampled-data check and stable-period scan, and loop margins \
+                     (one frequency sweep per input, {ninputs} inputs; --no-margins \
+                     skips them), in parallel"
                 ));
-                match stability::input_loop_margins(&sys.a, &sys.b, &sol.k) {
-                    Ok(m) => (Some(m), None),
-                    Err(e) => (None, Some(format!("not computable: {e}"))),
-                }
-            };
+            }
+            let (check, (margins, margins_skipped)) = rayon::join(
+                || stability::sampled_data_check(&sys.a, &sys.b, &sol.k, check_period),
+                || {
+                    if args.no_margins {
+                        return (None, Some("skipped (--no-margins)".to_string()));
+                    }
+                    match stability::input_loop_margins(&sys.a, &sys.b, &sol.k) {
+                        Ok(m) => (Some(m), None),
+                        Err(e) => (None, Some(format!("not computable: {e}"))),
+                    }
+                },
+            );
             stages.stage("done");
             let sampled_data = match check {
                 Ok(check) => SampledData {

@@ -43,10 +43,15 @@
 //! as fast there, and it leaves every margin of the small loops quadlab
 //! reports (the 12-state quadrotor and its loops with motor lag and
 //! delay) the same bits as before.
+//!
+//! On either path the m loops are analysed in parallel (rayon): each
+//! depends only on the shared, read-only closed loop, so the margins are
+//! the same bits on any number of threads.
 
 use std::cell::OnceCell;
 
 use nalgebra::{Complex, DMatrix};
+use rayon::prelude::*;
 
 use super::error::MarginError;
 use super::freqresp::FrequencyResponse;
@@ -125,37 +130,46 @@ pub fn state_feedback_margins(
         _ => first.check_closed_loop_stable()?,
     };
     let Some(shared) = shared else {
-        return (0..m)
-            .map(|i| {
-                let li = if i == 0 { first.clone() } else { loop_of(i)? };
-                let report = super::loop_margins_with_closed_loop(&li, opts, &closed_loop_poles)?;
-                let mut lm = report.loops.into_iter().next().expect("one channel");
-                lm.channel = i;
-                Ok(lm)
-            })
-            .collect();
-    };
-    (0..m)
-        .map(|i| {
+        return in_input_order(m, |i| {
             let li = if i == 0 { first.clone() } else { loop_of(i)? };
-            li.check_stable_poles(&closed_loop_poles)?;
-            let li_poles = eigenvalues(li.a(), None, "open-loop Schur iteration")?;
-            let mut poles = closed_loop_poles.clone();
-            poles.extend(li_poles.iter().copied());
-            let zero_tol = integrator_tolerance(&li);
-            let grid = grid::frequency_grid(&poles, None, zero_tol);
-            let direct: OnceCell<FrequencyResponse> = OnceCell::new();
-            let eval = |w: f64| {
-                shared.loop_value(i, w).or_else(|| {
-                    direct
-                        .get_or_init(|| FrequencyResponse::new(&li))
-                        .at(w)
-                        .map(|l| l[(0, 0)])
-                })
-            };
-            channel_margins(i, &li, &li_poles, &grid, zero_tol, opts, &eval)
-        })
-        .collect()
+            let report = super::loop_margins_with_closed_loop(&li, opts, &closed_loop_poles)?;
+            let mut lm = report.loops.into_iter().next().expect("one channel");
+            lm.channel = i;
+            Ok(lm)
+        });
+    };
+    in_input_order(m, |i| {
+        let li = if i == 0 { first.clone() } else { loop_of(i)? };
+        li.check_stable_poles(&closed_loop_poles)?;
+        let li_poles = eigenvalues(li.a(), None, "open-loop Schur iteration")?;
+        let mut poles = closed_loop_poles.clone();
+        poles.extend(li_poles.iter().copied());
+        let zero_tol = integrator_tolerance(&li);
+        let grid = grid::frequency_grid(&poles, None, zero_tol);
+        let direct: OnceCell<FrequencyResponse> = OnceCell::new();
+        let eval = |w: f64| {
+            shared.loop_value(i, w).or_else(|| {
+                direct
+                    .get_or_init(|| FrequencyResponse::new(&li))
+                    .at(w)
+                    .map(|l| l[(0, 0)])
+            })
+        };
+        channel_margins(i, &li, &li_poles, &grid, zero_tol, opts, &eval)
+    })
+}
+
+/// `margins(i)` of inputs `0..m`, computed in parallel (rayon; each
+/// input's loop is independent of the others', so the figures do not
+/// depend on the threads) and returned in input order; the error of the
+/// first input that fails, as a loop over the inputs would return it.
+fn in_input_order(
+    m: usize,
+    margins: impl Fn(usize) -> Result<LoopMargins, MarginError> + Sync,
+) -> Result<Vec<LoopMargins>, MarginError> {
+    let each: Vec<Result<LoopMargins, MarginError>> =
+        (0..m).into_par_iter().map(&margins).collect();
+    each.into_iter().collect()
 }
 
 /// `A − B K = U S Uᵀ` with `K U` and `Uᵀ B`, for `T_i(jω)` of every input.

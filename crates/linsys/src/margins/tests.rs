@@ -487,6 +487,28 @@ fn shared_schur_margins_match_the_per_loop_path() {
     }
 }
 
+/// The input loops run in parallel: on one thread and on four, both
+/// paths (below and above `SHARED_SCHUR_STATES` states) give the same
+/// margins to the last digit, in input order.
+#[test]
+fn state_feedback_margins_do_not_depend_on_the_threads() {
+    for (n, m, seed) in [(12, 4, 31), (48, 4, 22)] {
+        let (a, b, k) = random_state_feedback(n, m, seed);
+        let opts = MarginOptions::default();
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let got = pool.install(|| state_feedback_margins(&a, &b, &k, &opts).unwrap());
+            format!("{got:?}")
+        };
+        let one = on(1);
+        assert!(one.contains("channel: 3"), "{one}");
+        assert_eq!(one, on(4), "n {n}");
+    }
+}
+
 /// Below `SHARED_SCHUR_STATES` states `state_feedback_margins` is the
 /// per-loop path itself: the same bits.
 #[test]
