@@ -68,14 +68,105 @@ fn trapz_unchecked(t: &[f64], f: impl Iterator<Item = f64>) -> f64 {
         .zip(f)
         .map(|(tw, f1)| {
             let f0 = std::mem::replace(&mut previous, f1);
-            0.5 * (tw[1] - tw[0]) * (f0 + f1)
+            panel(tw[0], tw[1], f0, f1)
         })
         .sum()
+}
+
+/// The trapezoid `h (f₀ + f₁) / 2` between samples `(t0, f0)` and
+/// `(t1, f1)`, as [`trapz`] and [`RunningTrapz`] both form it.
+#[inline(always)]
+fn panel(t0: f64, t1: f64, f0: f64, f1: f64) -> f64 {
+    0.5 * (t1 - t0) * (f0 + f1)
+}
+
+/// [`trapz`] of samples that arrive one at a time, without keeping them:
+/// the same panels summed in the same order from the same start (the sum
+/// of nothing), so the same bits, and [`value`](Self::value) is `None`
+/// exactly where [`trapz`] of the samples would be an error (fewer than
+/// two samples, a time not finite or not above the one before, a sample
+/// not finite). A log that records only the integral of a quantity (the
+/// control effort of a sweep's flight) sums it with this.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunningTrapz {
+    /// Samples taken.
+    len: usize,
+    /// The panels so far.
+    sum: f64,
+    /// The last sample.
+    previous: (f64, f64),
+    /// Whether every sample so far passes [`trapz`]'s checks.
+    valid: bool,
+}
+
+impl RunningTrapz {
+    /// Takes the sample `f` at time `t`.
+    #[inline(always)]
+    pub fn push(&mut self, t: f64, f: f64) {
+        if self.len == 0 {
+            self.sum = std::iter::empty::<f64>().sum();
+            self.valid = t.is_finite() && f.is_finite();
+        } else {
+            let (t0, f0) = self.previous;
+            self.sum += panel(t0, t, f0, f);
+            self.valid &= t.is_finite() && t > t0 && f.is_finite();
+        }
+        self.previous = (t, f);
+        self.len += 1;
+    }
+
+    /// [`trapz`] of the samples taken, or `None` where it is an error.
+    pub fn value(&self) -> Option<f64> {
+        (self.len >= 2 && self.valid).then_some(self.sum)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The running sum is `trapz` to the bit, and `None` exactly where
+    /// `trapz` is an error: a sample or a time that is not finite, a time
+    /// that stands still or goes back (at the start, the middle, the end),
+    /// fewer than two samples.
+    #[test]
+    fn the_running_sum_is_trapz() {
+        let t: Vec<f64> = (0..200)
+            .map(|k| 1e-3 * k as f64 + 1e-9 * (k * k) as f64)
+            .collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|t| (7.0 * t).sin() * (-t).exp() + 0.1)
+            .collect();
+        let running = |t: &[f64], y: &[f64]| {
+            let mut r = RunningTrapz::default();
+            for (t, y) in t.iter().zip(y) {
+                r.push(*t, *y);
+            }
+            r.value()
+        };
+        let mut cases = vec![(t.clone(), y.clone())];
+        for k in [0, 100, 199] {
+            for bad in [f64::NAN, f64::INFINITY] {
+                let mut yb = y.clone();
+                yb[k] = bad;
+                cases.push((t.clone(), yb));
+                let mut tb = t.clone();
+                tb[k] = bad;
+                cases.push((tb, y.clone()));
+            }
+            let mut back = t.clone();
+            back[k] = if k == 0 { t[1] } else { t[k - 1] };
+            cases.push((back, y.clone()));
+        }
+        cases.push((t[..1].to_vec(), y[..1].to_vec()));
+        cases.push((Vec::new(), Vec::new()));
+        for (i, (t, y)) in cases.iter().enumerate() {
+            let want = trapz(t, y).ok().map(f64::to_bits);
+            assert_eq!(running(t, y).map(f64::to_bits), want, "case {i}");
+            assert_eq!(want.is_some(), i == 0, "case {i}");
+        }
+    }
 
     fn grid(t_end: f64, dt: f64) -> Vec<f64> {
         let n = (t_end / dt).round() as usize;

@@ -37,7 +37,7 @@ pub mod peaks;
 pub mod signal_csv;
 pub mod step;
 
-pub use integral::{iae, ise, itae, trapz};
+pub use integral::{RunningTrapz, iae, ise, itae, trapz};
 pub use peaks::{PeakCount, overshoot_peaks, overshoot_peaks_with_hysteresis};
 pub use signal_csv::{SignalCsvError, read_signal};
 pub use step::{

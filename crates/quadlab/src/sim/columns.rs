@@ -20,11 +20,10 @@
 //!   value ([`ReferenceColumn::Constant`]); the first sample that differs
 //!   turns it into a column, filled with the value up to there;
 //! - the wrench: its only figure, the control effort `∫‖U − U_hover‖² dt`,
-//!   is summed panel by panel as the samples are pushed, in the order and
-//!   with the expression of `quadlab_signal::trapz` over
-//!   [`effort_integrand`], and reported only when `trapz` would have
-//!   accepted the record (two samples or more, finite and strictly
-//!   increasing time, every integrand finite), so it has `trapz`'s bits.
+//!   is summed as the samples are pushed by [`RunningTrapz`] over
+//!   [`effort_integrand`]: `trapz`'s panels in its order, reported only
+//!   where `trapz` would have accepted the record, so it has `trapz`'s
+//!   bits.
 //!
 //! That is less than half the memory a sample wrote before (15 numbers),
 //! which is most of what logging cost a sweep. Every value is the one the
@@ -34,6 +33,8 @@
 //! The columns are allocated once and reused from flight to flight (a
 //! sample overwrites the previous flight's); the columns in use — the
 //! time, the states kept, the references that vary — have one length.
+
+use quadlab_signal::RunningTrapz;
 
 use crate::model::{Input, StateVec};
 use crate::sim::reference::REFERENCE_CHANNELS;
@@ -71,40 +72,6 @@ struct ReferenceLog {
     column: Vec<f64>,
 }
 
-/// The control effort summed as the samples come: the running sum of
-/// `trapz`'s panels `0.5 (t₁ − t₀)(f₀ + f₁)`, and what `trapz`'s
-/// validation of the record would find.
-#[derive(Debug, Clone, Copy, Default)]
-struct EffortSum {
-    /// Thrust at hover, subtracted from the thrust.
-    hover_thrust: f64,
-    /// The sum of the panels so far (starting, as `Iterator::sum`, from
-    /// the sum of nothing).
-    sum: f64,
-    /// The previous sample's time and integrand.
-    previous: (f64, f64),
-    /// Every time so far finite and above the one before, and every
-    /// integrand finite.
-    valid: bool,
-}
-
-impl EffortSum {
-    /// Takes sample `k` (time `t`, wrench `u`).
-    #[inline(always)]
-    fn push(&mut self, k: usize, t: f64, u: &Input) {
-        let f1 = effort_integrand(u, self.hover_thrust);
-        if k == 0 {
-            self.sum = std::iter::empty::<f64>().sum();
-            self.valid = t.is_finite() && f1.is_finite();
-        } else {
-            let (t0, f0) = self.previous;
-            self.sum += 0.5 * (t - t0) * (f0 + f1);
-            self.valid &= t.is_finite() && t > t0 && f1.is_finite();
-        }
-        self.previous = (t, f1);
-    }
-}
-
 /// A flight's samples, as columns.
 #[derive(Debug, Clone, Default)]
 pub struct ColumnLog {
@@ -118,8 +85,10 @@ pub struct ColumnLog {
     x: [Vec<f64>; 12],
     /// Reference of each of [`REFERENCE_CHANNELS`], in that order.
     reference: [ReferenceLog; 4],
+    /// Thrust at hover, the effort's zero.
+    hover_thrust: f64,
     /// The control effort so far.
-    effort: EffortSum,
+    effort: RunningTrapz,
 }
 
 impl ColumnLog {
@@ -128,8 +97,9 @@ impl ColumnLog {
     /// about `hover_thrust`.
     pub fn keep_states(&mut self, states: [bool; 12], hover_thrust: f64) {
         self.kept = states;
-        self.effort.hover_thrust = hover_thrust;
+        self.hover_thrust = hover_thrust;
         self.len = 0;
+        self.effort = RunningTrapz::default();
     }
 
     /// Empties the log for a run of at most `n` samples, keeping its memory
@@ -137,6 +107,7 @@ impl ColumnLog {
     /// [`Trajectory::clear_for`](super::Trajectory::clear_for) does.
     pub fn clear_for(&mut self, n: usize) {
         self.len = 0;
+        self.effort = RunningTrapz::default();
         for r in &mut self.reference {
             r.varies = false;
         }
@@ -194,7 +165,7 @@ impl ColumnLog {
                 c.starts_varying(k, v, self.t.len());
             }
         }
-        self.effort.push(k, t, u);
+        self.effort.push(t, effort_integrand(u, self.hover_thrust));
         self.len = k + 1;
     }
 
@@ -242,16 +213,12 @@ impl ColumnLog {
     /// time not finite or not increasing, an integrand not finite), as
     /// the flight's metrics take it.
     pub fn control_effort(&self) -> f64 {
-        if self.len >= 2 && self.effort.valid {
-            self.effort.sum
-        } else {
-            0.0
-        }
+        self.effort.value().unwrap_or(0.0)
     }
 
     /// The thrust at hover the effort is taken about.
     pub fn hover_thrust(&self) -> f64 {
-        self.effort.hover_thrust
+        self.hover_thrust
     }
 }
 
