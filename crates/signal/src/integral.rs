@@ -14,7 +14,7 @@
 //! most `h |e_k - e_{k+1}| / 4`, which vanishes with the step size.
 //! Non-uniform grids are fine.
 
-use super::{MetricsError, validate_series};
+use super::{MetricsError, Record, validate_series};
 
 /// Trapezoidal integral of `y` over `t`.
 ///
@@ -31,8 +31,12 @@ pub fn trapz(t: &[f64], y: &[f64]) -> Result<f64, MetricsError> {
 /// # Errors
 /// As [`trapz`].
 pub fn iae(t: &[f64], e: &[f64]) -> Result<f64, MetricsError> {
-    validate_series(t, e)?;
-    Ok(trapz_unchecked(t, e.iter().map(|v| v.abs())))
+    Ok(iae_of(Record::new(t, e)?))
+}
+
+/// [`iae`] of a checked record of the error.
+pub fn iae_of(rec: Record<'_>) -> f64 {
+    trapz_unchecked(rec.t(), rec.y().iter().map(|v| v.abs()))
 }
 
 /// Integral of the squared error `∫ e² dt`.

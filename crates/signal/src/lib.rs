@@ -19,6 +19,9 @@
 //! All metric functions take a time vector `t` and a signal `y` of the same
 //! length, with `t` strictly increasing and every value finite; they return
 //! [`MetricsError`] otherwise instead of producing a silently wrong number.
+//! Their `_of` forms take a [`Record`], a record already checked, so that
+//! several figures of one record (or of several signals on one
+//! [`TimeAxis`]) check it once.
 //!
 //! * [`step::step_info`]: MATLAB `stepinfo` / python-control `step_info`
 //!   step-response characteristics, measured relative to the initial value.
@@ -37,12 +40,12 @@ pub mod peaks;
 pub mod signal_csv;
 pub mod step;
 
-pub use integral::{RunningTrapz, iae, ise, itae, trapz};
-pub use peaks::{PeakCount, overshoot_peaks, overshoot_peaks_with_hysteresis};
+pub use integral::{RunningTrapz, iae, iae_of, ise, itae, trapz};
+pub use peaks::{PeakCount, overshoot_peaks, overshoot_peaks_of, overshoot_peaks_with_hysteresis};
 pub use signal_csv::{SignalCsvError, read_signal};
 pub use step::{
-    CrossingTime, RegulationInfo, StepInfo, StepInfoOptions, band_settling_time, regulation_info,
-    step_info,
+    CrossingTime, RegulationInfo, StepInfo, StepInfoOptions, band_settling_time,
+    band_settling_time_of, regulation_info, regulation_info_of, step_info, step_info_of,
 };
 
 /// Why a metric could not be computed from the given samples or options.
@@ -99,6 +102,81 @@ pub enum MetricsError {
     ZeroInitialDeviation { target: f64 },
 }
 
+/// A time axis that passed the checks of every metric: at least two
+/// samples, all finite, strictly increasing.
+///
+/// A caller that computes figures of several signals sampled on one axis
+/// (the channels of a flight) checks the axis once and then each signal's
+/// length and finiteness alone ([`TimeAxis::record`]): the
+/// increasing-time test is the larger half of [`validate_series`], and it
+/// would otherwise run once per figure.
+#[derive(Debug, Clone, Copy)]
+pub struct TimeAxis<'a>(&'a [f64]);
+
+impl<'a> TimeAxis<'a> {
+    /// `t`, checked: the errors [`validate_series`] gives for `t` against a
+    /// clean signal of its length.
+    pub fn new(t: &'a [f64]) -> Result<Self, MetricsError> {
+        if t.len() < 2 {
+            return Err(MetricsError::TooFewSamples { len: t.len() });
+        }
+        if t[0].is_finite() && t[t.len() - 1].is_finite() && rises(t) {
+            return Ok(Self(t));
+        }
+        check_finite_slice("time", t)?;
+        check_rising(t)?;
+        Ok(Self(t))
+    }
+
+    /// The samples.
+    pub fn samples(&self) -> &'a [f64] {
+        self.0
+    }
+
+    /// `y` sampled on this axis, checked: the error [`validate_series`]
+    /// gives for `(t, y)`, which with a checked `t` can only be about `y`
+    /// (its length, then its first non-finite sample).
+    pub fn record(&self, y: &'a [f64]) -> Result<Record<'a>, MetricsError> {
+        if y.len() != self.0.len() {
+            return Err(MetricsError::LengthMismatch {
+                t_len: self.0.len(),
+                y_len: y.len(),
+            });
+        }
+        if !all_finite(y) {
+            check_finite_slice("signal", y)?;
+        }
+        Ok(Record { t: self.0, y })
+    }
+}
+
+/// A record `(t, y)` that passed the checks of every metric
+/// ([`validate_series`]). The metrics' `_of` forms take it, so several
+/// figures of one record check it once; the slice forms build it first.
+#[derive(Debug, Clone, Copy)]
+pub struct Record<'a> {
+    t: &'a [f64],
+    y: &'a [f64],
+}
+
+impl<'a> Record<'a> {
+    /// `(t, y)`, checked ([`validate_series`]'s errors).
+    pub fn new(t: &'a [f64], y: &'a [f64]) -> Result<Self, MetricsError> {
+        validate_series(t, y)?;
+        Ok(Self { t, y })
+    }
+
+    /// The time samples.
+    pub fn t(&self) -> &'a [f64] {
+        self.t
+    }
+
+    /// The signal samples.
+    pub fn y(&self) -> &'a [f64] {
+        self.y
+    }
+}
+
 /// Checks the common preconditions of every metric: equal lengths, at least
 /// two samples, finite values, strictly increasing time.
 ///
@@ -122,6 +200,11 @@ pub(crate) fn validate_series(t: &[f64], y: &[f64]) -> Result<(), MetricsError> 
     }
     check_finite_slice("time", t)?;
     check_finite_slice("signal", y)?;
+    check_rising(t)
+}
+
+/// The first sample of `t` that does not exceed its predecessor.
+fn check_rising(t: &[f64]) -> Result<(), MetricsError> {
     for (index, pair) in t.windows(2).enumerate() {
         if pair[1] <= pair[0] {
             return Err(MetricsError::NonMonotonicTime {
@@ -258,6 +341,56 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// What a checked time axis says of `t`, and of `y` on it, in
+    /// [`validate_series`]'s form.
+    fn on_axis(t: &[f64], y: &[f64]) -> (Result<(), MetricsError>, Result<(), MetricsError>) {
+        match TimeAxis::new(t) {
+            Ok(axis) => (Ok(()), axis.record(y).map(|_| ())),
+            Err(e) => (Err(e), Ok(())),
+        }
+    }
+
+    #[test]
+    fn a_checked_axis_reports_what_validation_reports() {
+        let n = 37;
+        let clean_t: Vec<f64> = (0..n).map(|k| k as f64 * 0.25).collect();
+        let clean_y: Vec<f64> = (0..n).map(|k| (k as f64).cos()).collect();
+        let debug = |r: Result<(), MetricsError>| format!("{r:?}");
+        // A flaw in t alone: the axis fails as the record does.
+        let time_flaw = |t: &[f64]| {
+            let y = &clean_y[..t.len()];
+            let (axis, _) = on_axis(t, y);
+            assert_eq!(debug(axis), debug(validate_series(t, y)));
+        };
+        // A flaw in y alone: the axis passes and y on it fails as the record does.
+        let signal_flaw = |y: &[f64]| {
+            let (axis, rec) = on_axis(&clean_t, y);
+            assert_eq!(axis, Ok(()));
+            assert_eq!(debug(rec), debug(validate_series(&clean_t, y)));
+        };
+        time_flaw(&clean_t);
+        signal_flaw(&clean_y);
+        time_flaw(&[]);
+        time_flaw(&[0.0]);
+        signal_flaw(&clean_y[1..]);
+        signal_flaw(&[]);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for k in 0..n {
+                let mut t = clean_t.clone();
+                t[k] = bad;
+                time_flaw(&t);
+                let mut y = clean_y.clone();
+                y[k] = bad;
+                signal_flaw(&y);
+                let mut t = clean_t.clone();
+                t[k] = t[k.saturating_sub(1)];
+                time_flaw(&t);
+            }
+        }
+        let rec = TimeAxis::new(&clean_t).unwrap().record(&clean_y).unwrap();
+        assert_eq!((rec.t(), rec.y()), (&clean_t[..], &clean_y[..]));
     }
 
     #[test]

@@ -40,7 +40,7 @@
 
 use serde::Serialize;
 
-use super::{MetricsError, check_finite_arg, validate_series};
+use super::{MetricsError, Record, check_finite_arg};
 
 /// Result of [`overshoot_peaks`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -65,7 +65,7 @@ pub fn overshoot_peaks(
     y_final: f64,
     band: f64,
 ) -> Result<PeakCount, MetricsError> {
-    overshoot_peaks_with_hysteresis(t, y, y_final, band, 0.0)
+    overshoot_peaks_of(Record::new(t, y)?, y_final, band, 0.0)
 }
 
 /// [`overshoot_peaks`] with hysteresis: an excursion ends only once
@@ -80,7 +80,21 @@ pub fn overshoot_peaks_with_hysteresis(
     band: f64,
     hysteresis: f64,
 ) -> Result<PeakCount, MetricsError> {
-    validate_series(t, y)?;
+    overshoot_peaks_of(Record::new(t, y)?, y_final, band, hysteresis)
+}
+
+/// [`overshoot_peaks_with_hysteresis`] of a checked record
+/// (`hysteresis` 0: [`overshoot_peaks`]).
+///
+/// # Errors
+/// As [`overshoot_peaks_with_hysteresis`], but for the record's own checks.
+pub fn overshoot_peaks_of(
+    rec: Record<'_>,
+    y_final: f64,
+    band: f64,
+    hysteresis: f64,
+) -> Result<PeakCount, MetricsError> {
+    let (t, y) = (rec.t(), rec.y());
     check_finite_arg("y_final", y_final)?;
     check_finite_arg("band", band)?;
     check_finite_arg("hysteresis", hysteresis)?;

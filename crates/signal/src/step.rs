@@ -74,7 +74,7 @@
 
 use serde::Serialize;
 
-use super::{MetricsError, check_finite_arg, validate_series};
+use super::{MetricsError, Record, check_finite_arg};
 
 /// How the time at which a level is crossed is read from the samples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -161,7 +161,15 @@ pub struct StepInfo {
 /// (`settling_threshold` must be in (0, 1), rise limits `0 <= lo < hi <= 1`),
 /// and [`MetricsError::ZeroStep`] when `y_final == y_init`.
 pub fn step_info(t: &[f64], y: &[f64], opts: &StepInfoOptions) -> Result<StepInfo, MetricsError> {
-    validate_series(t, y)?;
+    step_info_of(Record::new(t, y)?, opts)
+}
+
+/// [`step_info`] of a checked record.
+///
+/// # Errors
+/// As [`step_info`], but for the record's own checks.
+pub fn step_info_of(rec: Record<'_>, opts: &StepInfoOptions) -> Result<StepInfo, MetricsError> {
+    let (t, y) = (rec.t(), rec.y());
     check_threshold(opts.settling_threshold)?;
     let (lo, hi) = opts.rise_limits;
     check_finite_arg("rise_limits.0", lo)?;
@@ -296,7 +304,19 @@ pub fn regulation_info(
     target: f64,
     threshold: f64,
 ) -> Result<RegulationInfo, MetricsError> {
-    validate_series(t, y)?;
+    regulation_info_of(Record::new(t, y)?, target, threshold)
+}
+
+/// [`regulation_info`] of a checked record.
+///
+/// # Errors
+/// As [`regulation_info`], but for the record's own checks.
+pub fn regulation_info_of(
+    rec: Record<'_>,
+    target: f64,
+    threshold: f64,
+) -> Result<RegulationInfo, MetricsError> {
+    let (t, y) = (rec.t(), rec.y());
     check_finite_arg("target", target)?;
     check_threshold(threshold)?;
     let e0 = y[0] - target;
@@ -411,7 +431,19 @@ pub fn band_settling_time(
     target: f64,
     band: f64,
 ) -> Result<Option<f64>, MetricsError> {
-    validate_series(t, y)?;
+    band_settling_time_of(Record::new(t, y)?, target, band)
+}
+
+/// [`band_settling_time`] of a checked record.
+///
+/// # Errors
+/// As [`band_settling_time`], but for the record's own checks.
+pub fn band_settling_time_of(
+    rec: Record<'_>,
+    target: f64,
+    band: f64,
+) -> Result<Option<f64>, MetricsError> {
+    let (t, y) = (rec.t(), rec.y());
     check_finite_arg("target", target)?;
     check_finite_arg("band", band)?;
     if band < 0.0 {

@@ -40,8 +40,9 @@ use serde::{Deserialize, Serialize};
 use super::integral::{iae, ise, itae, trapz};
 use super::peaks::overshoot_peaks;
 use super::step::{
-    RegulationInfo, StepInfo, StepInfoOptions, band_settling_time, regulation_info, step_info,
+    RegulationInfo, StepInfo, StepInfoOptions, band_settling_time_of, regulation_info, step_info,
 };
+use super::{MetricsError, Record};
 use crate::model::state::{STATE_NAMES, idx};
 use crate::model::{Demand, StateVec};
 use crate::sim::columns::effort_integrand;
@@ -132,10 +133,17 @@ pub struct ReferenceFit {
 
 impl ReferenceFit {
     pub(crate) fn new(t: &[f64], y: &[f64], reference: f64, band: f64) -> Result<Self, String> {
-        let settling_time = band_settling_time(t, y, reference, band).map_err(|e| e.to_string())?;
+        let rec = Record::new(t, y).map_err(|e| e.to_string())?;
+        Self::of(rec, reference, band).map_err(|e| e.to_string())
+    }
+
+    /// The fit of a checked record (which has at least two samples).
+    pub(crate) fn of(rec: Record<'_>, reference: f64, band: f64) -> Result<Self, MetricsError> {
+        let settling_time = band_settling_time_of(rec, reference, band)?;
+        let last = rec.y()[rec.y().len() - 1];
         Ok(Self {
             band,
-            steady_state_error: reference - y.last().copied().ok_or("no samples")?,
+            steady_state_error: reference - last,
             settling_time,
             reached: settling_time.is_some(),
         })

@@ -20,9 +20,10 @@ use super::flight::{
     ReferenceFit, Role, SETTLING_THRESHOLD, SuccessBands, longest_settling, peak_deviation,
     peak_tilt, peak_tilt_of, saturated_fraction,
 };
-use super::integral::{iae, trapz};
-use super::peaks::overshoot_peaks;
-use super::step::{StepInfoOptions, regulation_info, step_info};
+use super::integral::{iae_of, trapz};
+use super::peaks::overshoot_peaks_of;
+use super::step::{StepInfoOptions, regulation_info_of, step_info_of};
+use super::{Record, TimeAxis};
 use crate::model::state::idx;
 use crate::model::{Demand, StateVec};
 use crate::sim::columns::{ReferenceColumn, effort_integrand};
@@ -287,12 +288,12 @@ struct Columns {
 }
 
 /// IAE of `r − y` (`r` a constant zero for a channel without a reference,
-/// as [`flight_metrics`] takes it) when `wanted`, else only whether it
-/// exists (`e` finite, [`iae`]'s own check on top of the time checks every
-/// figure makes); `Err` when it does not.
-fn iae_of(
+/// as [`flight_metrics`] takes it) on the checked `axis` when `wanted`,
+/// else only whether it exists (`e` finite, [`super::iae`]'s own check on
+/// top of the time checks every figure makes); `Err` when it does not.
+fn channel_iae(
     e: &mut Vec<f64>,
-    t: &[f64],
+    axis: TimeAxis<'_>,
     y: &[f64],
     r: ReferenceColumn<'_>,
     wanted: bool,
@@ -310,7 +311,8 @@ fn iae_of(
         ReferenceColumn::Samples(r) => e.extend(r.iter().zip(y).map(|(r, v)| r - v)),
         ReferenceColumn::Constant(r) => e.extend(y.iter().map(|v| r - v)),
     }
-    iae(t, e).map(Some).map_err(|_| ())
+    let rec = axis.record(e).map_err(|_| ())?;
+    Ok(Some(iae_of(rec)))
 }
 
 /// Channel `i` of a flight from `x0` logged in `log` (`reported`: its
@@ -319,7 +321,7 @@ fn iae_of(
 /// make it unavailable).
 fn judge<G: HeadlineLog + ?Sized>(
     cols: &mut Columns,
-    log: &G,
+    Checked { log, axis }: Checked<'_, G>,
     i: usize,
     x0: f64,
     setpoints: &Setpoints,
@@ -353,15 +355,23 @@ fn judge<G: HeadlineLog + ?Sized>(
     }
     let y = log.state(i, &mut cols.y);
     let band = bands.band(i, if role == Role::Step { target - x0 } else { 0.0 });
-    let series = Series { t, y, r };
+    let series = Series { axis, y, r };
     let judged = figures(&mut cols.e, series, role, target, x0, band, reported);
     judged.unwrap_or(Judged::unavailable())
 }
 
-/// One channel's samples: time, state and reference.
+/// A flight's log and its time axis, checked once for every channel
+/// (`None` when it fails the checks every figure makes).
+struct Checked<'a, G: ?Sized> {
+    log: &'a G,
+    axis: Option<TimeAxis<'a>>,
+}
+
+/// One channel's samples: the flight's time axis (`None` when it fails
+/// the checks every figure makes), state and reference.
 #[derive(Clone, Copy)]
 struct Series<'a> {
-    t: &'a [f64],
+    axis: Option<TimeAxis<'a>>,
     y: &'a [f64],
     r: ReferenceColumn<'a>,
 }
@@ -371,13 +381,18 @@ struct Series<'a> {
 /// unavailable.
 fn figures(
     e: &mut Vec<f64>,
-    Series { t, y, r }: Series<'_>,
+    Series { axis, y, r }: Series<'_>,
     role: Role,
     target: f64,
     x0: f64,
     band: f64,
     reported: bool,
 ) -> Result<Judged, ()> {
+    // The channel's record, checked once for all of its figures.
+    let record = || -> Result<(TimeAxis<'_>, Record<'_>), ()> {
+        let axis = axis.ok_or(())?;
+        Ok((axis, axis.record(y).map_err(|_| ())?))
+    };
     match role {
         Role::Step => {
             let opts = StepInfoOptions {
@@ -385,11 +400,13 @@ fn figures(
                 reference: Some(target),
                 ..StepInfoOptions::default()
             };
-            let info = step_info(t, y, &opts).map_err(|_| ())?;
+            let (axis, rec) = record()?;
+            let info = step_info_of(rec, &opts).map_err(|_| ())?;
             let own_band = SETTLING_THRESHOLD * (info.steady_state - x0).abs();
-            let peaks = overshoot_peaks(t, y, info.steady_state, own_band).map_err(|_| ())?;
-            let fit = ReferenceFit::new(t, y, target, band).map_err(|_| ())?;
-            let iae = iae_of(e, t, y, r, reported)?;
+            let peaks =
+                overshoot_peaks_of(rec, info.steady_state, own_band, 0.0).map_err(|_| ())?;
+            let fit = ReferenceFit::of(rec, target, band).map_err(|_| ())?;
+            let iae = channel_iae(e, axis, y, r, reported)?;
             Ok(Judged {
                 figures: ChannelHeadline {
                     settling: info.settling_time,
@@ -406,9 +423,10 @@ fn figures(
             })
         }
         Role::Hold => {
+            let (axis, rec) = record()?;
             let peak = reported.then(|| peak_deviation(y, target).1);
-            let fit = ReferenceFit::new(t, y, target, band).map_err(|_| ())?;
-            let iae = iae_of(e, t, y, r, reported)?;
+            let fit = ReferenceFit::of(rec, target, band).map_err(|_| ())?;
+            let iae = channel_iae(e, axis, y, r, reported)?;
             Ok(Judged {
                 figures: ChannelHeadline {
                     settling_to_ref: fit.settling_time,
@@ -423,10 +441,11 @@ fn figures(
             })
         }
         Role::Regulation => {
-            let info = regulation_info(t, y, target, SETTLING_THRESHOLD).map_err(|_| ())?;
+            let (axis, rec) = record()?;
+            let info = regulation_info_of(rec, target, SETTLING_THRESHOLD).map_err(|_| ())?;
             let band = SETTLING_THRESHOLD * (x0 - target).abs();
-            let peaks = overshoot_peaks(t, y, target, band).map_err(|_| ())?;
-            let iae = iae_of(e, t, y, r, reported)?;
+            let peaks = overshoot_peaks_of(rec, target, band, 0.0).map_err(|_| ())?;
+            let iae = channel_iae(e, axis, y, r, reported)?;
             Ok(Judged {
                 figures: ChannelHeadline {
                     settling: info.settling_time,
@@ -484,12 +503,15 @@ pub fn headline_from<G: HeadlineLog + ?Sized>(
     hover_thrust: f64,
 ) -> Headline {
     let mut cols = Columns::default();
+    // The time axis is the same for every channel: checked once.
+    let axis = TimeAxis::new(log.time()).ok();
     let mut success = true;
     let mut settlings = Vec::with_capacity(12);
     let (mut z, mut psi) = (ChannelHeadline::default(), ChannelHeadline::default());
     for i in 0..12 {
         let reported = i == idx::Z || i == idx::PSI;
-        let j = judge(&mut cols, log, i, x0[i], setpoints, bands, reported);
+        let flight = Checked { log, axis };
+        let j = judge(&mut cols, flight, i, x0[i], setpoints, bands, reported);
         success &= j.met;
         settlings.extend(j.settling);
         match i {
@@ -602,8 +624,8 @@ mod tests {
     /// settles, one does not), the rest quiet or wobbling inside their
     /// targets; then ψ held instead, z without a profile, z's reference
     /// stepping during the flight, a channel that
-    /// is unavailable (its step ends on its start), and a log of one
-    /// sample.
+    /// is unavailable (its step ends on its start), time standing still,
+    /// an infinite sample, and logs of one sample and of none.
     #[test]
     fn the_headline_has_the_bits_of_the_full_metrics() {
         let step = |v: f64| ChannelProfile::Step {
@@ -673,6 +695,17 @@ mod tests {
         log.u.truncate(1);
         log.omega.truncate(1);
         same_bits(&one, &x0, &sp, &bands);
+        // Time standing still at one sample: every checked figure fails,
+        // the quiet channels' peaks stay.
+        let mut still = flight(shape, &sp);
+        still.trajectory.t[5] = still.trajectory.t[4];
+        same_bits(&still, &x0, &sp, &bands);
+        // An infinite sample in one channel (x, then z): that channel only.
+        for i in [idx::X, idx::Z] {
+            let mut inf = flight(shape, &sp);
+            inf.trajectory.x[7][i] = f64::INFINITY;
+            same_bits(&inf, &x0, &sp, &bands);
+        }
         // No sample at all: every channel unavailable, from either log.
         let mut none = flight(shape, &sp);
         none.trajectory = Trajectory::default();

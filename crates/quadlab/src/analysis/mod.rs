@@ -17,8 +17,8 @@ pub mod stability;
 pub use flight::{ChannelMetrics, FlightMetrics, ReferenceFit, SuccessBands, flight_metrics};
 pub use headline::{ChannelHeadline, Headline, headline};
 pub use quadlab_signal::{
-    CrossingTime, MetricsError, PeakCount, RegulationInfo, SignalCsvError, StepInfo,
-    StepInfoOptions, band_settling_time, iae, integral, ise, itae, overshoot_peaks,
+    CrossingTime, MetricsError, PeakCount, Record, RegulationInfo, SignalCsvError, StepInfo,
+    StepInfoOptions, TimeAxis, band_settling_time, iae, integral, ise, itae, overshoot_peaks,
     overshoot_peaks_with_hysteresis, peaks, read_signal, regulation_info, signal_csv, step,
     step_info, trapz,
 };
