@@ -39,6 +39,35 @@ pub fn iae_of(rec: Record<'_>) -> f64 {
     trapz_unchecked(rec.t(), rec.y().iter().map(|v| v.abs()))
 }
 
+/// [`iae`] of the error `target − y` of a checked record `(t, y)`: the
+/// bits of `iae(t, e)` with `e = target − y`, and its error where a sample
+/// of `e` is not finite, in one pass without forming `e`.
+///
+/// Every panel `h (|e₀| + |e₁|) / 2` is at least 0, and infinite or NaN
+/// where a sample is (`h > 0`), so a finite sum means every sample was
+/// finite; only a sum that is not is searched for the sample (it may also
+/// have overflowed from finite samples, and is then the answer, as
+/// [`iae`]'s).
+///
+/// # Errors
+/// [`MetricsError::NonFinite`] (of the signal) at the first sample whose
+/// error is not finite.
+pub fn iae_about(rec: Record<'_>, target: f64) -> Result<f64, MetricsError> {
+    let (t, y) = (rec.t(), rec.y());
+    let sum = trapz_unchecked(t, y.iter().map(|v| (target - v).abs()));
+    if sum.is_finite() {
+        return Ok(sum);
+    }
+    match y.iter().position(|v| !(target - v).is_finite()) {
+        Some(index) => Err(MetricsError::NonFinite {
+            what: "signal",
+            index,
+            value: target - y[index],
+        }),
+        None => Ok(sum),
+    }
+}
+
 /// Integral of the squared error `∫ e² dt`.
 ///
 /// # Errors
@@ -128,6 +157,46 @@ impl RunningTrapz {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `iae_about` is `iae` of the formed error to the bit, and its error
+    /// where a sample of the error is not finite: the error overflowing
+    /// (finite samples, a far target), a sum that overflows from finite
+    /// errors (the answer, infinite), an infinite or NaN target.
+    #[test]
+    fn the_iae_about_a_target_is_the_iae_of_the_error() {
+        let t: Vec<f64> = (0..101)
+            .map(|k| 0.01 * k as f64 + 1e-7 * k as f64)
+            .collect();
+        let y: Vec<f64> = t.iter().map(|t| (5.0 * t).cos() - 0.3).collect();
+        let check = |t: &[f64], y: &[f64], target: f64| {
+            let e: Vec<f64> = y.iter().map(|v| target - v).collect();
+            let want = iae(t, &e);
+            let got = iae_about(Record::new(t, y).unwrap(), target);
+            assert_eq!(format!("{got:?}"), format!("{want:?}"), "target {target}");
+            if let (Ok(g), Ok(w)) = (got, want) {
+                assert_eq!(g.to_bits(), w.to_bits());
+            }
+        };
+        for target in [0.0, -0.0, 0.45, -1e-300, 1e300, f64::INFINITY, f64::NAN] {
+            check(&t, &y, target);
+        }
+        let mut far = y.clone();
+        far[40] = -1.7e308;
+        check(&t, &far, 1.7e308);
+        // The check alone says the same: no error exactly where iae_about has none.
+        for (y, target) in [
+            (&y, 0.45),
+            (&y, f64::INFINITY),
+            (&y, f64::NAN),
+            (&far, 1.7e308),
+        ] {
+            let rec = Record::new(&t, y).unwrap();
+            assert_eq!(rec.error_finite(target), iae_about(rec, target).is_ok());
+        }
+        let huge: Vec<f64> = y.iter().map(|v| v * 1e308).collect();
+        let wide: Vec<f64> = t.iter().map(|t| t * 1e300).collect();
+        check(&wide, &huge, 0.0);
+    }
 
     /// The running sum is `trapz` to the bit, and `None` exactly where
     /// `trapz` is an error: a sample or a time that is not finite, a time

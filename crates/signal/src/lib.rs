@@ -40,7 +40,7 @@ pub mod peaks;
 pub mod signal_csv;
 pub mod step;
 
-pub use integral::{RunningTrapz, iae, iae_of, ise, itae, trapz};
+pub use integral::{RunningTrapz, iae, iae_about, iae_of, ise, itae, trapz};
 pub use peaks::{PeakCount, overshoot_peaks, overshoot_peaks_of, overshoot_peaks_with_hysteresis};
 pub use signal_csv::{SignalCsvError, read_signal};
 pub use step::{
@@ -175,6 +175,13 @@ impl<'a> Record<'a> {
     pub fn y(&self) -> &'a [f64] {
         self.y
     }
+
+    /// Whether the error `target − y` is finite at every sample: where
+    /// [`iae_about`] is not an error. One pass without an early exit
+    /// (the check of [`validate_series`]).
+    pub fn error_finite(&self, target: f64) -> bool {
+        all_finite_as(self.y, |v| target - v)
+    }
 }
 
 /// Checks the common preconditions of every metric: equal lengths, at least
@@ -221,14 +228,21 @@ fn check_rising(t: &[f64]) -> Result<(), MetricsError> {
 /// `x` and NaN for an infinite or NaN one, and a sum with a NaN in it
 /// stays NaN.
 fn all_finite(v: &[f64]) -> bool {
+    all_finite_as(v, |x| x)
+}
+
+/// Whether `f(x)` is finite for every element `x` of `v`, by
+/// [`all_finite`]'s sums.
+#[inline(always)]
+fn all_finite_as(v: &[f64], f: impl Fn(f64) -> f64) -> bool {
     let chunks = v.chunks_exact(4);
     let mut acc = [0.0_f64; 4];
     for x in chunks.remainder() {
-        acc[0] += x * 0.0;
+        acc[0] += f(*x) * 0.0;
     }
     for c in chunks {
         for (a, x) in acc.iter_mut().zip(c) {
-            *a += x * 0.0;
+            *a += f(*x) * 0.0;
         }
     }
     acc.iter().all(|a| *a == 0.0)

@@ -20,7 +20,7 @@ use super::flight::{
     ReferenceFit, Role, SETTLING_THRESHOLD, SuccessBands, longest_settling, peak_deviation,
     peak_tilt, peak_tilt_of, saturated_fraction,
 };
-use super::integral::{iae_of, trapz};
+use super::integral::{iae_about, iae_of, trapz};
 use super::peaks::overshoot_peaks_of;
 use super::step::{StepInfoOptions, regulation_info_of, step_info_of};
 use super::{Record, TimeAxis};
@@ -288,31 +288,35 @@ struct Columns {
 }
 
 /// IAE of `r − y` (`r` a constant zero for a channel without a reference,
-/// as [`flight_metrics`] takes it) on the checked `axis` when `wanted`,
-/// else only whether it exists (`e` finite, [`super::iae`]'s own check on
-/// top of the time checks every figure makes); `Err` when it does not.
+/// as [`flight_metrics`] takes it) of the channel's checked record `rec`
+/// when `wanted`, else only whether it exists (`e` finite, [`super::iae`]'s
+/// own check on top of the time checks every figure makes); `Err` when it
+/// does not. A constant reference's error is not formed ([`iae_about`]).
 fn channel_iae(
     e: &mut Vec<f64>,
     axis: TimeAxis<'_>,
-    y: &[f64],
+    rec: Record<'_>,
     r: ReferenceColumn<'_>,
     wanted: bool,
 ) -> Result<Option<f64>, ()> {
+    let y = rec.y();
     // The cases written out, so each is one plain loop over slices.
     if !wanted {
         let finite = match r {
             ReferenceColumn::Samples(r) => r.iter().zip(y).all(|(r, v)| (r - v).is_finite()),
-            ReferenceColumn::Constant(r) => y.iter().all(|v| (r - v).is_finite()),
+            ReferenceColumn::Constant(r) => rec.error_finite(r),
         };
         return if finite { Ok(None) } else { Err(()) };
     }
-    e.clear();
     match r {
-        ReferenceColumn::Samples(r) => e.extend(r.iter().zip(y).map(|(r, v)| r - v)),
-        ReferenceColumn::Constant(r) => e.extend(y.iter().map(|v| r - v)),
+        ReferenceColumn::Samples(r) => {
+            e.clear();
+            e.extend(r.iter().zip(y).map(|(r, v)| r - v));
+            let rec = axis.record(e).map_err(|_| ())?;
+            Ok(Some(iae_of(rec)))
+        }
+        ReferenceColumn::Constant(r) => iae_about(rec, r).map(Some).map_err(|_| ()),
     }
-    let rec = axis.record(e).map_err(|_| ())?;
-    Ok(Some(iae_of(rec)))
 }
 
 /// Channel `i` of a flight from `x0` logged in `log` (`reported`: its
@@ -406,7 +410,7 @@ fn figures(
             let peaks =
                 overshoot_peaks_of(rec, info.steady_state, own_band, 0.0).map_err(|_| ())?;
             let fit = ReferenceFit::of(rec, target, band).map_err(|_| ())?;
-            let iae = channel_iae(e, axis, y, r, reported)?;
+            let iae = channel_iae(e, axis, rec, r, reported)?;
             Ok(Judged {
                 figures: ChannelHeadline {
                     settling: info.settling_time,
@@ -426,7 +430,7 @@ fn figures(
             let (axis, rec) = record()?;
             let peak = reported.then(|| peak_deviation(y, target).1);
             let fit = ReferenceFit::of(rec, target, band).map_err(|_| ())?;
-            let iae = channel_iae(e, axis, y, r, reported)?;
+            let iae = channel_iae(e, axis, rec, r, reported)?;
             Ok(Judged {
                 figures: ChannelHeadline {
                     settling_to_ref: fit.settling_time,
@@ -445,7 +449,7 @@ fn figures(
             let info = regulation_info_of(rec, target, SETTLING_THRESHOLD).map_err(|_| ())?;
             let band = SETTLING_THRESHOLD * (x0 - target).abs();
             let peaks = overshoot_peaks_of(rec, target, band, 0.0).map_err(|_| ())?;
-            let iae = channel_iae(e, axis, y, r, reported)?;
+            let iae = channel_iae(e, axis, rec, r, reported)?;
             Ok(Judged {
                 figures: ChannelHeadline {
                     settling: info.settling_time,
