@@ -13,7 +13,7 @@
 //! or motor lag keeps the scalar actuators (`sim::batch`).
 
 use super::actuator::{Actuator, Demand};
-use super::lanes::{Lanes, lane_of};
+use super::lanes::{Lanes, array_of, lane_of};
 use super::mixer::squares;
 
 /// The ideal rotors of `L` lanes: their current command and what their
@@ -77,7 +77,7 @@ impl<const L: usize> IdealRotorsLanes<L> {
     pub fn command(&mut self, u: &[Lanes<L>; 4], live: [bool; L]) -> [bool; L] {
         let k = &self.inv;
         let s = squares(u[0] * k[0], u[1] * k[1], u[2] * k[2], u[3] * k[3]);
-        let omega = s.map(|v| v.zip(v.abs().sqrt(), |v, r| r.copysign(v)));
+        let omega: [Lanes<L>; 4] = array_of(|i| s[i].zip(s[i].abs().sqrt(), |v, r| r.copysign(v)));
         let mut ok = live;
         for (l, o) in ok.iter_mut().enumerate() {
             let finite = u

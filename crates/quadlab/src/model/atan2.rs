@@ -166,6 +166,63 @@ fn usual(y: f64, x: f64, a: f64) -> bool {
         & ((x > 0.0) | ((y != 0.0) & (iy.wrapping_add(64 << 20) >= ix) & (ia >= 0x3e40_0000)))
 }
 
+/// Which of `atan`'s reduction intervals each lane of `a = |y/x|` is in:
+/// [0, 7/16), [7/16, 11/16), [11/16, 19/16), [19/16, 39/16) and beyond;
+/// each mask holds the ones before it.
+///
+/// Written as functions, not closures: a closure called from four places
+/// is not always inlined, and one left out of line (as at 8 lanes) is
+/// compiled without the caller's vector instructions.
+struct Intervals<const L: usize> {
+    small: [bool; L],
+    m0: [bool; L],
+    m1: [bool; L],
+    m2: [bool; L],
+}
+
+impl<const L: usize> Intervals<L> {
+    #[inline(always)]
+    fn of(a: Lanes<L>) -> Self {
+        Self {
+            small: Self::below(a, 0x3fdc_0000),
+            m0: Self::below(a, 0x3fe6_0000),
+            m1: Self::below(a, 0x3ff3_0000),
+            m2: Self::below(a, 0x4003_8000),
+        }
+    }
+
+    /// For a ≥ 0, `high(a) < h` is `a < 2^32 h` read as a double (a NaN
+    /// lane is not usual, whatever it selects here).
+    #[inline(always)]
+    fn below(a: Lanes<L>, h: u64) -> [bool; L] {
+        let edge = f64::from_bits(h << 32);
+        a.test(|v| v < edge)
+    }
+
+    /// Each lane's value of its interval: `s` below 7/16, then `v0` to `v3`.
+    #[inline(always)]
+    fn pick(
+        &self,
+        s: Lanes<L>,
+        v0: Lanes<L>,
+        v1: Lanes<L>,
+        v2: Lanes<L>,
+        v3: Lanes<L>,
+    ) -> Lanes<L> {
+        let v = Lanes::select(self.m2, v2, v3);
+        let v = Lanes::select(self.m1, v1, v);
+        let v = Lanes::select(self.m0, v0, v);
+        Lanes::select(self.small, s, v)
+    }
+
+    /// [`Self::pick`] of the constants `k` (1 below 7/16).
+    #[inline(always)]
+    fn constant(&self, k: [f64; 4]) -> Lanes<L> {
+        let one = Lanes::splat(1.0);
+        self.pick(one, k[0].into(), k[1].into(), k[2].into(), k[3].into())
+    }
+}
+
 /// `atan2(y, x)` of each lane, the bits of `libm::atan2`.
 ///
 /// msun's steps, lane-wise: the interval of `a = |y/x|` picks the reduced
@@ -176,47 +233,31 @@ fn usual(y: f64, x: f64, a: f64) -> bool {
 #[inline(always)]
 pub fn atan2_lanes<const L: usize>(y: Lanes<L>, x: Lanes<L>) -> Lanes<L> {
     let a = (y / x).abs();
-    // For a ≥ 0, `high(a) < h` is `a < 2^32 h` read as a double (a NaN
-    // lane is not usual, whatever it selects here).
-    let below = |h: u64| -> [bool; L] {
-        let edge = f64::from_bits(h << 32);
-        std::array::from_fn(|l| a.0[l] < edge)
-    };
-    // The intervals [0, 7/16), [7/16, 11/16), [11/16, 19/16), [19/16,
-    // 39/16) and beyond; each mask holds the ones before it.
-    let (small, m0, m1, m2) = (
-        below(0x3fdc_0000),
-        below(0x3fe6_0000),
-        below(0x3ff3_0000),
-        below(0x4003_8000),
-    );
-    let pick = |s: Lanes<L>, v0: Lanes<L>, v1: Lanes<L>, v2: Lanes<L>, v3: Lanes<L>| {
-        let v = Lanes::select(m2, v2, v3);
-        let v = Lanes::select(m1, v1, v);
-        let v = Lanes::select(m0, v0, v);
-        Lanes::select(small, s, v)
-    };
+    let m = Intervals::of(a);
     let one = Lanes::splat(1.0);
-    let num = pick(a, 2. * a - 1., a - 1., a - 1.5, Lanes::splat(-1.0));
-    let den = pick(one, 2. + a, a + 1., 1. + 1.5 * a, a);
+    let num = m.pick(a, 2. * a - 1., a - 1., a - 1.5, Lanes::splat(-1.0));
+    let den = m.pick(one, 2. + a, a + 1., 1. + 1.5 * a, a);
     let xr = num / den;
     let z = xr * xr;
     let w = z * z;
     let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
     let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
     let near = xr - xr * (s1 + s2);
-    let c = |k: [f64; 4]| pick(one, k[0].into(), k[1].into(), k[2].into(), k[3].into());
-    let (hi, lo) = (c(ATANHI), c(ATANLO));
+    let (hi, lo) = (m.constant(ATANHI), m.constant(ATANLO));
     let far = hi - (xr * (s1 + s2) - lo - xr);
-    let at = Lanes::select(small, near, far);
+    let at = Lanes::select(m.small, near, far);
     let pos = PI - (at - PI_LO);
     let neg = (at - PI_LO) - PI;
-    let y_neg: [bool; L] = std::array::from_fn(|l| y.0[l].is_sign_negative());
-    let x_neg: [bool; L] = std::array::from_fn(|l| x.0[l] < 0.0);
+    let y_neg = y.test(f64::is_sign_negative);
+    let x_neg = x.test(|v| v < 0.0);
     let right = Lanes::select(y_neg, -at, at);
     let left = Lanes::select(y_neg, neg, pos);
     let mut out = Lanes::select(x_neg, left, right);
-    let usual: [bool; L] = std::array::from_fn(|l| usual(y.0[l], x.0[l], a.0[l]));
+    let mut usual_lanes = [false; L];
+    for (l, u) in usual_lanes.iter_mut().enumerate() {
+        *u = usual(y.0[l], x.0[l], a.0[l]);
+    }
+    let usual = usual_lanes;
     if usual.iter().any(|u| !u) {
         for l in (0..L).filter(|&l| !usual[l]) {
             out.0[l] = libm::atan2(y.0[l], x.0[l]);

@@ -4,7 +4,7 @@
 //! same order, so each lane gives that airframe's scalar bits.
 
 use super::dynamics::{External, RigidBody};
-use super::lanes::Lanes;
+use super::lanes::{Lanes, array_of};
 
 /// External influences of `L` flights during one plant step, lane-wise
 /// ([`External`] per lane).
@@ -74,8 +74,8 @@ impl<const L: usize> RigidBodyLanes<L> {
     pub fn external_accelerations(&self, ext: &ExternalLanes<L>) -> ([Lanes<L>; 3], [Lanes<L>; 3]) {
         let (dm, ii) = (&self.drag_per_mass, &self.inv_inertia);
         (
-            [0, 1, 2].map(|k| ext.force[k] * self.inv_mass + dm[k] * ext.wind[k]),
-            [0, 1, 2].map(|k| ext.torque[k] * ii[k]),
+            array_of(|k| ext.force[k] * self.inv_mass + dm[k] * ext.wind[k]),
+            array_of(|k| ext.torque[k] * ii[k]),
         )
     }
 

@@ -13,6 +13,20 @@
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
+/// `[f(0), …, f(N − 1)]` (`N ≥ 1`), always inlined: `std::array::from_fn`
+/// and `[T; N]::map` are not always (at 8 lanes they were left out of
+/// line), and an out-of-line call is compiled without the caller's vector
+/// instructions.
+#[inline(always)]
+pub fn array_of<T: Copy, const N: usize>(mut f: impl FnMut(usize) -> T) -> [T; N] {
+    const { assert!(N > 0) };
+    let mut out = [f(0); N];
+    for (i, o) in out.iter_mut().enumerate().skip(1) {
+        *o = f(i);
+    }
+    out
+}
+
 /// `L` f64 lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lanes<const L: usize>(pub [f64; L]);
@@ -81,6 +95,17 @@ impl<const L: usize> Lanes<L> {
         let mut m = [false; L];
         for (o, v) in m.iter_mut().zip(self.0) {
             *o = v.is_finite();
+        }
+        m
+    }
+
+    /// Whether `f` holds of each lane (a loop the caller's vector width
+    /// compiles, as [`Self::from_fn`] is).
+    #[inline(always)]
+    pub fn test(self, f: impl Fn(f64) -> bool) -> [bool; L] {
+        let mut m = [false; L];
+        for (o, v) in m.iter_mut().zip(self.0) {
+            *o = f(v);
         }
         m
     }

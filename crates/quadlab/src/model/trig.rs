@@ -63,9 +63,9 @@ pub fn sincos(x: f64) -> (f64, f64) {
 /// tiny at every step); only lanes beyond π/4 branch, to `libm::sincos`.
 #[inline(always)]
 pub fn sincos_lanes<const L: usize>(x: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
-    let ix: [u32; L] = std::array::from_fn(|l| (x.0[l].to_bits() >> 32) as u32 & 0x7fff_ffff);
-    let tiny: [bool; L] = std::array::from_fn(|l| ix[l] < TINY_HIGH);
-    let far: [bool; L] = std::array::from_fn(|l| ix[l] > PI_4_HIGH);
+    let high = |v: f64| (v.to_bits() >> 32) as u32 & 0x7fff_ffff;
+    let tiny = x.test(|v| high(v) < TINY_HIGH);
+    let far = x.test(|v| high(v) > PI_4_HIGH);
     let mut s = Lanes::select(tiny, x, kernel_sin(x));
     let mut c = Lanes::select(tiny, Lanes::splat(1.0), kernel_cos(x));
     if far.iter().any(|f| *f) {
