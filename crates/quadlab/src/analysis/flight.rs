@@ -664,8 +664,9 @@ mod tests {
     }
 
     /// Against every sample's tilt, to the bit: small oscillating angles
-    /// (the bounds skip most samples), ties, zeros, angles beyond 1 rad,
-    /// one sample, none.
+    /// (the bounds skip most samples), ties, zeros, angles beyond 1 rad, a
+    /// tilt that rises for long then falls, NaN and infinite angles, one
+    /// sample, none.
     #[test]
     fn peak_tilt_is_the_largest_tilt_to_the_bit() {
         let naive = |xs: &[StateVec]| xs.iter().map(tilt).fold(0.0, f64::max);
@@ -690,12 +691,25 @@ mod tests {
         let ties = vec![at(0.1, -0.2), at(-0.1, 0.2), at(0.2, 0.1), at(0.0, 0.0)];
         let large = vec![at(0.1, 0.0), at(2.5, 0.3), at(-0.4, 1.2), at(-3.1, -3.0)];
         let zeros = vec![at(0.0, 0.0), at(-0.0, 0.0), at(0.0, -0.0)];
+        // Rising for 2000 samples, then falling back; a NaN and an
+        // infinite sample.
+        let rise_fall: Vec<StateVec> = (0..4000)
+            .map(|k| {
+                let s = (k as f64 * 1e-3 * std::f64::consts::PI / 4.0).sin();
+                at(0.3 * s, -0.25 * s * s)
+            })
+            .collect();
+        let mut odd = rise_fall.clone();
+        odd[100] = at(f64::NAN, 0.1);
+        odd[3000] = at(0.2, f64::INFINITY);
         for xs in [
             &wobble,
             &tiny,
             &ties,
             &large,
             &zeros,
+            &rise_fall,
+            &odd,
             &wobble[..1].to_vec(),
             &Vec::new(),
         ] {
