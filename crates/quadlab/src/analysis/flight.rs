@@ -322,7 +322,9 @@ fn tilt_of(phi: f64, theta: f64) -> f64 {
 /// (Taylor bounds, valid for every x) and are positive, so
 /// `c = cos φ cos θ` is bracketed by the products of the bounds, widened by
 /// `δ = 1e-12` (far beyond the few ulps of rounding in the bounds, the
-/// cosines and their product). A sample whose lower bound exceeds the
+/// cosines and their product; `x⁴/24` is formed as `x⁴ · (1/24)`, a
+/// multiplication instead of a division at every sample, one rounding
+/// more). A sample whose lower bound exceeds the
 /// smallest upper bound `U` has a `c` larger by more than `2δ` minus
 /// those ulps than the sample attaining `U`, hence a smaller `acos` (its
 /// slope is at least 1 in magnitude, so the order survives `acos`'s own
@@ -343,13 +345,27 @@ pub fn peak_tilt_of(angles: impl Iterator<Item = (f64, f64)> + Clone) -> f64 {
             return None;
         }
         let lo = |v: f64| 1.0 - 0.5 * v * v;
-        let hi = |v: f64| lo(v) + v * v * v * v / 24.0;
+        let hi = |v: f64| lo(v) + v * v * v * v * (1.0 / 24.0);
         Some((lo(a) * lo(b) - DELTA, hi(a) * hi(b) + DELTA))
     };
-    let upper = angles
+    // The smallest upper bound, taken four samples at a time into four
+    // running minima so that each comparison need not wait for the last:
+    // the same number as one running minimum, since every upper bound is
+    // at least 1/4 (no zero whose sign the order could pick) and
+    // `f64::min` passes over a NaN in any order.
+    let mut minima = [f64::INFINITY; 4];
+    let mut uppers = angles
         .clone()
-        .filter_map(|x| bounds(x).map(|(_, u)| u))
-        .fold(f64::INFINITY, f64::min);
+        .map(|x| bounds(x).map_or(f64::INFINITY, |(_, u)| u));
+    'samples: loop {
+        for m in &mut minima {
+            let Some(u) = uppers.next() else {
+                break 'samples;
+            };
+            *m = m.min(u);
+        }
+    }
+    let upper = minima.into_iter().fold(f64::INFINITY, f64::min);
     angles
         .filter(|&(a, b)| !(a == 0.0 && b == 0.0))
         .filter(|&x| bounds(x).is_none_or(|(l, _)| l <= upper))
