@@ -8,7 +8,10 @@
 //! diverge at different times next to lanes that complete, the lane-wise
 //! controllers (PID cascade, LQR, DLQR) and one that falls back to a
 //! scalar controller per lane (a cascade with anti-windup), and a sample
-//! count that leaves partial batches. The Euler-angle plant, which is not
+//! count that leaves partial batches. The reference steps mid-flight and
+//! the log takes every third step, so a lane that stops between two
+//! logged samples logs its last state with the reference it last had.
+//! The Euler-angle plant, which is not
 //! batched, checks the automatic fallback to the scalar engine.
 
 use std::collections::BTreeSet;
@@ -25,7 +28,7 @@ plant = "nonlinear"
 dt = 0.001
 control_period = 0.002
 duration = 1.5
-log_every = 1
+log_every = 3
 seed = 7
 [params]
 drag = [0.3, 0.3, 0.3]
@@ -34,6 +37,7 @@ state = [0.0, 0.0, 0.0, 0.1, -0.1, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 [reference.z]
 kind = "step"
 value = 0.45
+time = 0.4
 ACTUATOR
 [disturbance]
 turbulence = { w20 = 7.7, altitude = 10.0 }

@@ -324,18 +324,22 @@ where
     let calm = lanes.iter().all(|l| l.disturbance.is_none());
     let (mut to_update, mut to_log) = (0usize, 0usize);
     let limits = cfg.bounds.limits();
+    // The reference of the last control update, the same for every lane:
+    // a lane's record takes it when the lane stops (and at the end), not
+    // at every update.
+    let mut r_now = r0;
+    let mut was_active = active;
     let mut k = 0usize;
     while k < steps && active.iter().any(|a| *a) {
+        was_active = active;
         let t = k as f64 * dt;
         if (to_update == 0 || to_log == 0) && k > 0 {
             view = plant.view(&s);
         }
         if to_update == 0 {
             to_update = ratio;
-            let r = reference.at(t);
-            for l in (0..L).filter(|&l| active[l]) {
-                rec[l].r = r;
-            }
+            r_now = reference.at(t);
+            let r = r_now;
             let seen = if perfect {
                 &view
             } else {
@@ -419,7 +423,7 @@ where
                     active[l] = false;
                     continue;
                 }
-                lanes[l].log.push_lane(t, &view, l, &rec[l].r, &ua, omega);
+                lanes[l].log.push_lane(t, &view, l, &r_now, &ua, omega);
             }
         }
         to_log -= 1;
@@ -485,8 +489,14 @@ where
                 r.last_t = t_next;
             }
         }
+        if active != was_active {
+            keep_reference(&mut rec, was_active, active, &r_now);
+        }
         k += 1;
     }
+    // The lanes active when the loop ended, and those that stopped in its
+    // last step.
+    keep_reference(&mut rec, was_active, [false; L], &r_now);
     Ok(std::array::from_fn(|l| {
         let r = &mut rec[l];
         if r.stale {
@@ -520,6 +530,22 @@ where
         };
         LaneRun { result, columns }
     }))
+}
+
+/// The lanes active before (`was`) and not now (`now`) record `r` as the
+/// reference of their last control update.
+#[inline(always)]
+fn keep_reference<const L: usize>(
+    rec: &mut [Record; L],
+    was: [bool; L],
+    now: [bool; L],
+    r: &StateVec,
+) {
+    for (l, rl) in rec.iter_mut().enumerate() {
+        if was[l] && !now[l] {
+            rl.r = *r;
+        }
+    }
 }
 
 /// Lane `l`'s applied wrench and rotor speeds at `t`: from the lane-wise
