@@ -253,17 +253,37 @@ pub fn atan2_lanes<const L: usize>(y: Lanes<L>, x: Lanes<L>) -> Lanes<L> {
     let right = Lanes::select(y_neg, -at, at);
     let left = Lanes::select(y_neg, neg, pos);
     let mut out = Lanes::select(x_neg, left, right);
-    let mut usual_lanes = [false; L];
-    for (l, u) in usual_lanes.iter_mut().enumerate() {
-        *u = usual(y.0[l], x.0[l], a.0[l]);
+    // Most lanes pass `plainly_usual`'s four comparisons, done side by
+    // side; only the others take `usual`'s tests on their high words.
+    let mut ok = [false; L];
+    for (l, o) in ok.iter_mut().enumerate() {
+        *o = plainly_usual(y.0[l], x.0[l], a.0[l]);
     }
-    let usual = usual_lanes;
-    if usual.iter().any(|u| !u) {
-        for l in (0..L).filter(|&l| !usual[l]) {
-            out.0[l] = libm::atan2(y.0[l], x.0[l]);
+    if ok.iter().any(|u| !u) {
+        for l in (0..L).filter(|&l| !ok[l]) {
+            if !usual(y.0[l], x.0[l], a.0[l]) {
+                out.0[l] = libm::atan2(y.0[l], x.0[l]);
+            }
         }
     }
     out
+}
+
+/// `2⁶⁰`.
+const TWO_60: f64 = 1_152_921_504_606_846_976.0;
+
+/// A test that implies [`usual`] in four floating-point comparisons: `x`
+/// positive and finite, `y` finite, and the computed `a = |y/x|` below
+/// 2⁶⁰ (a NaN fails every one). Then `x ≠ 0` and `x > 0`; `a` is below
+/// 2⁶⁶; and `|y| < 2⁶⁰ (1 + ε) x`, so the biased exponent of `y` exceeds
+/// that of `x` by at most 61 and its high word is below `high(x) + (62 <<
+/// 20)`, inside `usual`'s `64 << 20` (a subnormal `x`, exponent field 0,
+/// gives a `y` with an exponent field of at most 61, likewise). The
+/// Euler view's lanes (`x` near 1 at a level attitude) pass it; the test
+/// `plainly_usual_implies_usual` checks the implication at the edges.
+#[inline(always)]
+fn plainly_usual(y: f64, x: f64, a: f64) -> bool {
+    (x > 0.0) & (x <= f64::MAX) & (y.abs() <= f64::MAX) & (a < TWO_60)
 }
 
 #[cfg(test)]
@@ -368,6 +388,44 @@ mod lane_tests {
                 got.0[l]
             );
         }
+    }
+
+    /// Wherever the four comparisons pass, so do `usual`'s tests: ratios
+    /// at and around 2⁶⁰ and 2⁶⁴, subnormal and huge `x`, every sign and
+    /// special value.
+    #[test]
+    fn plainly_usual_implies_usual() {
+        let mut values = vec![
+            0.0,
+            -0.0,
+            5e-324,
+            1e-310,
+            f64::MIN_POSITIVE,
+            1.0,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for e in [
+            -1074, -1022, -960, -500, -60, -1, 0, 1, 59, 60, 61, 63, 64, 65, 500, 1023,
+        ] {
+            let p = 2f64.powi(e);
+            for f in [1.0, 1.0 + f64::EPSILON, 1.5, 2.0 - f64::EPSILON] {
+                values.push(p * f);
+            }
+        }
+        let values: Vec<f64> = values.iter().flat_map(|v| [*v, -*v]).collect();
+        let mut passed = 0;
+        for &y in &values {
+            for &x in &values {
+                let a = (y / x).abs();
+                if plainly_usual(y, x, a) {
+                    passed += 1;
+                    assert!(usual(y, x, a), "atan2({y:e}, {x:e})");
+                }
+            }
+        }
+        assert!(passed > 1000, "{passed}");
     }
 
     #[test]
