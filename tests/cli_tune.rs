@@ -40,12 +40,15 @@ scale = "log"
 settle_band = 0.5
 "#;
 
-/// `tuning.json` without its wall time (the one non-reproducible figure).
-fn without_wall_time(bytes: Vec<u8>) -> serde_json::Value {
-    let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
-    v.as_object_mut().unwrap().remove("wall_time_s");
-    v
-}
+/// The files a tuning writes, each the same bytes on every run.
+const OUTPUTS: [&str; 6] = [
+    "controller.toml",
+    "tuning.json",
+    "checkpoint.json",
+    "report.md",
+    "report.html",
+    "figures/convergence.svg",
+];
 
 #[test]
 fn a_tiny_tuning_runs_and_its_controller_flies() {
@@ -70,18 +73,17 @@ fn a_tiny_tuning_runs_and_its_controller_flies() {
         "--threads",
         "2",
     ]));
-    assert_eq!(
-        read(one.join("controller.toml")),
-        read(two.join("controller.toml"))
-    );
-    let json = without_wall_time(read(one.join("tuning.json")));
-    assert_eq!(json, without_wall_time(read(two.join("tuning.json"))));
+    // Every output is the same bytes on one thread and on two (no wall
+    // time is recorded anywhere).
+    for f in OUTPUTS {
+        assert!(read(one.join(f)) == read(two.join(f)), "{f} differs");
+    }
+    let tuning = read(one.join("tuning.json"));
+    let json: serde_json::Value = serde_json::from_slice(&tuning).unwrap();
+    assert!(json.get("wall_time_s").is_none());
     assert_eq!(json["evaluations"], 8);
     assert_eq!(json["generations"].as_array().unwrap().len(), 2);
     assert!(json["final_parameters"]["q_z"].as_f64().is_some());
-    for f in ["report.md", "report.html", "figures/convergence.svg"] {
-        assert!(one.join(f).exists(), "{f}");
-    }
 
     // Re-running resumes from the checkpoint: nothing left to do, same result.
     let again = ok(&quadlab(&[
@@ -93,7 +95,7 @@ fn a_tiny_tuning_runs_and_its_controller_flies() {
         "2",
     ]));
     assert!(again.contains("2 generations (2 resumed)"), "{again}");
-    assert_eq!(json, without_wall_time(read(one.join("tuning.json"))));
+    assert!(read(one.join("tuning.json")) == tuning);
 
     // controller.toml is exactly one [controller] table ...
     let table = String::from_utf8(read(one.join("controller.toml"))).unwrap();

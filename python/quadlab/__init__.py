@@ -333,8 +333,8 @@ def tune(
 
     Returns ``tuning.json`` as a dict — ``final_parameters``,
     ``generations`` (each generation's ``best`` and ``median`` cost),
-    ``start`` and ``tuned`` evaluations, ``evaluations``, ``wall_time_s``
-    (the only figure that is not reproducible) — plus ``controller``, the
+    ``start`` and ``tuned`` evaluations, ``evaluations`` (the same on every
+    run: no wall time is recorded) — plus ``controller``, the
     tuned ``[controller]`` table as a dict, which flies as the
     ``controller`` key of a scenario dict given to :func:`simulate`.
     Ctrl-C raises ``KeyboardInterrupt`` at once; the tuning finishes on its

@@ -39,17 +39,12 @@ settle_band = 0.5
 """
 
 
-def _reproducible(result: dict) -> dict:
-    """The result without its wall time (the only figure that varies)."""
-    return {k: v for k, v in result.items() if k != "wall_time_s"}
-
-
 def test_tune_is_deterministic_matches_the_cli_and_its_controller_flies(cli, tmp_path):
     spec = tmp_path / "spec.toml"
     spec.write_text(SPEC)
     first = quadlab.tune(spec, tmp_path / "one", threads=1)
     second = quadlab.tune(tomllib.loads(SPEC), tmp_path / "two", threads=2)
-    assert _reproducible(first) == _reproducible(second)
+    assert first == second
     assert len(first["generations"]) == 2
     for g in first["generations"]:
         assert g["best"] <= g["median"]
@@ -62,9 +57,7 @@ def test_tune_is_deterministic_matches_the_cli_and_its_controller_flies(cli, tmp
     # the CLI writes the same tuning and the same controller table
     run_cli(cli, "tune", str(spec), "--out", str(tmp_path / "cli"), "--threads", "2")
     record = json.loads((tmp_path / "cli" / "tuning.json").read_text())
-    assert {k: v for k, v in record.items() if k != "wall_time_s"} == {
-        k: v for k, v in first.items() if k not in ("wall_time_s", "controller")
-    }
+    assert record == {k: v for k, v in first.items() if k != "controller"}
     table = tomllib.loads((tmp_path / "cli" / "controller.toml").read_text())["controller"]
     assert table == controller
 

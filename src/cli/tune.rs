@@ -40,7 +40,7 @@ pub fn run(args: &TuneArgs) -> Result<(), CliError> {
     })?;
     let n = spec.flights();
     println!(
-        "tuned      {} generations ({} resumed), {} evaluations, {:.1} s on {threads} threads",
+        "tuned      {} generations ({} resumed), {} evaluations; this run {:.1} s on {threads} threads",
         o.generations, o.resumed, o.evaluations, o.wall_time_s
     );
     println!(

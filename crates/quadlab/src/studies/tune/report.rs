@@ -87,7 +87,7 @@ pub fn write_report(
     let mut blocks = vec![Block::Paragraph(format!(
         "`quadlab tune {spec_path}`: the {} controller, {} free parameters, {} plants per \
          scenario ({} flights per candidate, common random numbers), seed {}, \
-         population {}, {} generations, {} evaluations, {:.1} s wall time.",
+         population {}, {} generations, {} evaluations.",
         start.name(),
         spec.params.len(),
         spec.file.samples,
@@ -96,7 +96,6 @@ pub fn write_report(
         record.population,
         record.generations.len(),
         record.evaluations,
-        record.wall_time_s
     ))];
 
     let fig = convergence(record);

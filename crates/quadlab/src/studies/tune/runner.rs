@@ -5,7 +5,8 @@
 //! is flown ([`super::cmaes`]) and each candidate's cost depends only on its
 //! parameters and the spec (the plant set is fixed by the spec's seed), so
 //! the result is the same on any number of threads and after any number
-//! of interruptions. Only `tuning.json`'s `wall_time_s` differs between runs.
+//! of interruptions: every file it writes is the same bytes. (The time it
+//! took is only printed, by the command line; no file holds it.)
 //!
 //! **Resume:** `DIR/checkpoint.json` holds the spec hash, the CMA-ES state
 //! and the generations so far, written atomically after every generation;
@@ -51,7 +52,6 @@ struct Checkpoint {
     hash: String,
     state: CmaesState,
     generations: Vec<Generation>,
-    wall_time_s: f64,
 }
 
 /// `tuning.json`.
@@ -77,9 +77,6 @@ pub struct TuningRecord<'a> {
     pub start: &'a Evaluation,
     /// The tuned controller's evaluation (every flight flown).
     pub tuned: &'a Evaluation,
-    /// Wall time of the optimization, summed over resumed runs (s); the
-    /// only figure that is not reproducible.
-    pub wall_time_s: f64,
 }
 
 /// What a finished tuning produced.
@@ -97,7 +94,8 @@ pub struct TuneOutcome {
     pub resumed: usize,
     /// Candidate evaluations.
     pub evaluations: u64,
-    /// Optimization wall time (s).
+    /// Wall time of this run's optimization (s), for the terminal: not
+    /// reproducible, so no file holds it.
     pub wall_time_s: f64,
 }
 
@@ -148,7 +146,7 @@ pub fn tune(
         tol_x: 1e-6,
     };
     let ck_path = out.join(CHECKPOINT);
-    let (mut es, mut generations, mut wall) = match std::fs::read(&ck_path) {
+    let (mut es, mut generations) = match std::fs::read(&ck_path) {
         Ok(bytes) => {
             let ck: Checkpoint = serde_json::from_slice(&bytes)
                 .map_err(|e| TuneError::Input(format!("{}: {e}", ck_path.display())))?;
@@ -160,13 +158,9 @@ pub fn tune(
                     spec.hash
                 )));
             }
-            (
-                Cmaes::resume(&bounds, opts, ck.state),
-                ck.generations,
-                ck.wall_time_s,
-            )
+            (Cmaes::resume(&bounds, opts, ck.state), ck.generations)
         }
-        Err(_) => (Cmaes::new(&spec.start, &bounds, opts), Vec::new(), 0.0),
+        Err(_) => (Cmaes::new(&spec.start, &bounds, opts), Vec::new()),
     };
     let resumed = generations.len();
     progress.start(spec.file.generations as u64);
@@ -187,7 +181,6 @@ pub fn tune(
                 hash: spec.hash.clone(),
                 state: es.state().clone(),
                 generations: generations.clone(),
-                wall_time_s: wall + started.elapsed().as_secs_f64(),
             };
             let json = serde_json::to_vec(&ck).map_err(|e| io("checkpoint", e))?;
             write(&ck_path, &json)?;
@@ -195,7 +188,7 @@ pub fn tune(
         }
         Ok(())
     })?;
-    wall += started.elapsed().as_secs_f64();
+    let wall = started.elapsed().as_secs_f64();
     progress.finish();
 
     let best_u = es
@@ -230,7 +223,6 @@ pub fn tune(
         final_parameters: spec.values(&best_u),
         start: &start,
         tuned: &tuned,
-        wall_time_s: wall,
     };
     let mut json = serde_json::to_vec_pretty(&record).map_err(|e| io("tuning.json", e))?;
     json.push(b'\n');
