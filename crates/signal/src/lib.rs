@@ -19,8 +19,9 @@
 //! All metric functions take a time vector `t` and a signal `y` of the same
 //! length, with `t` strictly increasing and every value finite; they return
 //! [`MetricsError`] otherwise instead of producing a silently wrong number.
-//! Their `_of` forms take a [`Record`], a record already checked, so that
-//! several figures of one record (or of several signals on one
+//! The step, regulation, band-settling, overshoot-peak and IAE metrics
+//! also have `_of` forms that take a [`Record`], a record already checked,
+//! so that several figures of one record (or of several signals on one
 //! [`TimeAxis`]) check it once.
 //!
 //! * [`step::step_info`]: MATLAB `stepinfo` / python-control `step_info`
@@ -108,13 +109,13 @@ pub enum MetricsError {
 /// A caller that computes figures of several signals sampled on one axis
 /// (the channels of a flight) checks the axis once and then each signal's
 /// length and finiteness alone ([`TimeAxis::record`]): the
-/// increasing-time test is the larger half of [`validate_series`], and it
+/// increasing-time test is the larger half of [`Record::new`]'s checks, and it
 /// would otherwise run once per figure.
 #[derive(Debug, Clone, Copy)]
 pub struct TimeAxis<'a>(&'a [f64]);
 
 impl<'a> TimeAxis<'a> {
-    /// `t`, checked: the errors [`validate_series`] gives for `t` against a
+    /// `t`, checked: the errors [`Record::new`] gives for `t` against a
     /// clean signal of its length.
     pub fn new(t: &'a [f64]) -> Result<Self, MetricsError> {
         if t.len() < 2 {
@@ -133,7 +134,7 @@ impl<'a> TimeAxis<'a> {
         self.0
     }
 
-    /// `y` sampled on this axis, checked: the error [`validate_series`]
+    /// `y` sampled on this axis, checked: the error [`Record::new`]
     /// gives for `(t, y)`, which with a checked `t` can only be about `y`
     /// (its length, then its first non-finite sample).
     pub fn record(&self, y: &'a [f64]) -> Result<Record<'a>, MetricsError> {
@@ -151,7 +152,7 @@ impl<'a> TimeAxis<'a> {
 }
 
 /// A record `(t, y)` that passed the checks of every metric
-/// ([`validate_series`]). The metrics' `_of` forms take it, so several
+/// ([`Record::new`]). The metrics' `_of` forms take it, so several
 /// figures of one record check it once; the slice forms build it first.
 #[derive(Debug, Clone, Copy)]
 pub struct Record<'a> {
@@ -160,7 +161,8 @@ pub struct Record<'a> {
 }
 
 impl<'a> Record<'a> {
-    /// `(t, y)`, checked ([`validate_series`]'s errors).
+    /// `(t, y)`, checked: equal lengths, at least two samples, every value
+    /// finite, `t` strictly increasing; the error names the first flaw.
     pub fn new(t: &'a [f64], y: &'a [f64]) -> Result<Self, MetricsError> {
         validate_series(t, y)?;
         Ok(Self { t, y })
@@ -178,7 +180,7 @@ impl<'a> Record<'a> {
 
     /// Whether the error `target − y` is finite at every sample: where
     /// [`iae_about`] is not an error. One pass without an early exit
-    /// (the check of [`validate_series`]).
+    /// (the finiteness check of [`Record::new`]).
     pub fn error_finite(&self, target: f64) -> bool {
         all_finite_as(self.y, |v| target - v)
     }
