@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{input_error, ok, quadlab, read, temp_dir, write_file};
+use common::{assert_same_folders, input_error, ok, quadlab, read, temp_dir, write_file};
 
 const SPEC: &str = r#"
 seed = 3
@@ -40,24 +40,6 @@ scale = "log"
 settle_band = 0.5
 "#;
 
-/// Every file under `dir` (its path below `dir`) and its bytes.
-fn outputs(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
-    let mut files = std::collections::BTreeMap::new();
-    let mut todo = vec![dir.to_path_buf()];
-    while let Some(d) = todo.pop() {
-        for entry in std::fs::read_dir(&d).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                todo.push(path);
-            } else {
-                let name = path.strip_prefix(dir).unwrap().display().to_string();
-                files.insert(name, read(&path));
-            }
-        }
-    }
-    files
-}
-
 #[test]
 fn a_tiny_tuning_runs_and_its_controller_flies() {
     let dir = temp_dir("tune");
@@ -84,25 +66,17 @@ fn a_tiny_tuning_runs_and_its_controller_flies() {
     // Every file is the same bytes on one thread and on two (no wall time
     // is recorded anywhere): controller.toml, tuning.json, the checkpoint,
     // the reports and their figures.
-    let first = outputs(&one);
     for f in [
         "controller.toml",
         "tuning.json",
         "checkpoint.json",
         "report.md",
         "report.html",
+        "figures/convergence.svg",
     ] {
-        assert!(first.contains_key(f), "{f} missing: {:?}", first.keys());
+        assert!(one.join(f).exists(), "{f} missing");
     }
-    assert!(
-        first.keys().any(|f| f.starts_with("figures")),
-        "{:?}",
-        first.keys()
-    );
-    for (f, bytes) in &outputs(&two) {
-        assert!(first.get(f) == Some(bytes), "{f} differs");
-    }
-    assert_eq!(first.len(), outputs(&two).len());
+    assert_same_folders(&one, &two);
     let tuning = read(one.join("tuning.json"));
     let json: serde_json::Value = serde_json::from_slice(&tuning).unwrap();
     assert!(json.get("wall_time_s").is_none());
@@ -120,7 +94,8 @@ fn a_tiny_tuning_runs_and_its_controller_flies() {
         "2",
     ]));
     assert!(again.contains("2 generations (2 resumed)"), "{again}");
-    assert!(outputs(&one) == first, "a resume rewrote different bytes");
+    // (two was never resumed: a resume that rewrote other bytes shows here)
+    assert_same_folders(&one, &two);
 
     // controller.toml is exactly one [controller] table ...
     let table = String::from_utf8(read(one.join("controller.toml"))).unwrap();

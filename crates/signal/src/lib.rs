@@ -178,6 +178,11 @@ impl<'a> Record<'a> {
         self.y
     }
 
+    /// The time axis, checked with the record (for other signals on it).
+    pub fn axis(&self) -> TimeAxis<'a> {
+        TimeAxis(self.t)
+    }
+
     /// Whether the error `target − y` is finite at every sample: where
     /// [`iae_about`] is not an error. One pass without an early exit
     /// (the finiteness check of [`Record::new`]).
@@ -407,6 +412,7 @@ mod tests {
         }
         let rec = TimeAxis::new(&clean_t).unwrap().record(&clean_y).unwrap();
         assert_eq!((rec.t(), rec.y()), (&clean_t[..], &clean_y[..]));
+        assert_eq!(rec.axis().samples(), &clean_t[..]);
     }
 
     #[test]

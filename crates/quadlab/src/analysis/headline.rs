@@ -294,7 +294,6 @@ struct Columns {
 /// does not. A constant reference's error is not formed ([`iae_about`]).
 fn channel_iae(
     e: &mut Vec<f64>,
-    axis: TimeAxis<'_>,
     rec: Record<'_>,
     r: ReferenceColumn<'_>,
     wanted: bool,
@@ -312,8 +311,8 @@ fn channel_iae(
         ReferenceColumn::Samples(r) => {
             e.clear();
             e.extend(r.iter().zip(y).map(|(r, v)| r - v));
-            let rec = axis.record(e).map_err(|_| ())?;
-            Ok(Some(iae_of(rec)))
+            let err = rec.axis().record(e).map_err(|_| ())?;
+            Ok(Some(iae_of(err)))
         }
         ReferenceColumn::Constant(r) => iae_about(rec, r).map(Some).map_err(|_| ()),
     }
@@ -393,10 +392,7 @@ fn figures(
     reported: bool,
 ) -> Result<Judged, ()> {
     // The channel's record, checked once for all of its figures.
-    let record = || -> Result<(TimeAxis<'_>, Record<'_>), ()> {
-        let axis = axis.ok_or(())?;
-        Ok((axis, axis.record(y).map_err(|_| ())?))
-    };
+    let record = || axis.ok_or(())?.record(y).map_err(|_| ());
     match role {
         Role::Step => {
             let opts = StepInfoOptions {
@@ -404,13 +400,13 @@ fn figures(
                 reference: Some(target),
                 ..StepInfoOptions::default()
             };
-            let (axis, rec) = record()?;
+            let rec = record()?;
             let info = step_info_of(rec, &opts).map_err(|_| ())?;
             let own_band = SETTLING_THRESHOLD * (info.steady_state - x0).abs();
             let peaks =
                 overshoot_peaks_of(rec, info.steady_state, own_band, 0.0).map_err(|_| ())?;
             let fit = ReferenceFit::of(rec, target, band).map_err(|_| ())?;
-            let iae = channel_iae(e, axis, rec, r, reported)?;
+            let iae = channel_iae(e, rec, r, reported)?;
             Ok(Judged {
                 figures: ChannelHeadline {
                     settling: info.settling_time,
@@ -427,10 +423,10 @@ fn figures(
             })
         }
         Role::Hold => {
-            let (axis, rec) = record()?;
+            let rec = record()?;
             let peak = reported.then(|| peak_deviation(y, target).1);
             let fit = ReferenceFit::of(rec, target, band).map_err(|_| ())?;
-            let iae = channel_iae(e, axis, rec, r, reported)?;
+            let iae = channel_iae(e, rec, r, reported)?;
             Ok(Judged {
                 figures: ChannelHeadline {
                     settling_to_ref: fit.settling_time,
@@ -445,11 +441,11 @@ fn figures(
             })
         }
         Role::Regulation => {
-            let (axis, rec) = record()?;
+            let rec = record()?;
             let info = regulation_info_of(rec, target, SETTLING_THRESHOLD).map_err(|_| ())?;
             let band = SETTLING_THRESHOLD * (x0 - target).abs();
             let peaks = overshoot_peaks_of(rec, target, band, 0.0).map_err(|_| ())?;
-            let iae = channel_iae(e, axis, rec, r, reported)?;
+            let iae = channel_iae(e, rec, r, reported)?;
             Ok(Judged {
                 figures: ChannelHeadline {
                     settling: info.settling_time,

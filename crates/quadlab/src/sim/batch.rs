@@ -339,7 +339,6 @@ where
         if to_update == 0 {
             to_update = ratio;
             r_now = reference.at(t);
-            let r = r_now;
             let seen = if perfect {
                 &view
             } else {
@@ -349,7 +348,7 @@ where
                 }
                 &measured
             };
-            let u = controller.update(t, seen, &r, active);
+            let u = controller.update(t, seen, &r_now, active);
             if let Some(rotors) = &mut ideal {
                 // The lanes with a non-finite output, found lane-wise; only
                 // theirs are searched for the quantity to name.
