@@ -90,7 +90,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let csv_path = out.join("trajectory.csv");
     let json_path = out.join("metrics.json");
     // the two files are one result: both are replaced, or neither
-    write_atomic_set(&[(&csv_path, &csv), (&json_path, &json)])
+    write_atomic_set(&[(&csv_path, &csv.parts()), (&json_path, &[&json])])
         .with_context(|| format!("writing {} and {}", csv_path.display(), json_path.display()))?;
 
     println!(

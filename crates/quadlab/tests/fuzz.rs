@@ -246,7 +246,9 @@ fn fly_scenario(case: u64, text: &str, tally: &mut Tally) {
             tally.flight_errors += 1;
         }
         Ok(result) => {
-            let csv = trajectory_csv::to_csv(&result.trajectory).unwrap();
+            let csv = trajectory_csv::to_csv(&result.trajectory)
+                .unwrap()
+                .into_bytes();
             no_nonfinite(case, "trajectory.csv", &String::from_utf8_lossy(&csv));
             let summary = RunSummary::new(&s, &result);
             // JSON writes NaN as null; TOML spells it, so check a TOML rendering
@@ -289,7 +291,7 @@ fn fly_sweep(case: u64, rng: &mut ChaCha8Rng, text: &str, dir: &Path, tally: &mu
     }
     assert!(!row.reason.contains('\n'), "case {case}: {:?}", row.reason);
     if let Some(t) = &flown.trajectory {
-        let csv = trajectory_csv::to_csv(t).unwrap();
+        let csv = trajectory_csv::to_csv(t).unwrap().into_bytes();
         no_nonfinite(case, "a kept trajectory", &String::from_utf8_lossy(&csv));
     }
     row.to_line().unwrap();

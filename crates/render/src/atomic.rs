@@ -29,15 +29,17 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
-/// Writes several files as a set: every file to its temporary name first,
-/// then renames them in order. When a write fails nothing is renamed; when
+/// Writes several files as a set: every file to its temporary name first
+/// (each file's bytes given as parts, written one after the other, so text
+/// formatted in blocks is not first joined into one buffer), then renames
+/// them in order. When a write fails nothing is renamed; when
 /// a rename fails the files already renamed are removed, so the folder never
 /// holds a new file of the set beside an old one of the same set (it holds
 /// the old set, or none of it). Creates the parent folders.
-pub fn write_atomic_set(files: &[(&Path, &[u8])]) -> std::io::Result<()> {
+pub fn write_atomic_set(files: &[(&Path, &[&[u8]])]) -> std::io::Result<()> {
     let mut temps = Vec::with_capacity(files.len());
     let written = (|| {
-        for (path, bytes) in files {
+        for (path, parts) in files {
             let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
             if let Some(d) = dir {
                 std::fs::create_dir_all(d)?;
@@ -49,7 +51,9 @@ pub fn write_atomic_set(files: &[(&Path, &[u8])]) -> std::io::Result<()> {
             let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
             temps.push(tmp.clone());
             let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(bytes)?;
+            for part in *parts {
+                f.write_all(part)?;
+            }
             f.sync_all()?;
         }
         Ok(())
@@ -126,13 +130,13 @@ mod tests {
     fn a_set_is_written_whole_or_not_at_all() {
         let dir = std::env::temp_dir().join(format!("quadlab-set-{}", std::process::id()));
         let (a, b) = (dir.join("a.csv"), dir.join("b.json"));
-        write_atomic_set(&[(&a, b"1"), (&b, b"2")]).unwrap();
-        assert_eq!(std::fs::read(&a).unwrap(), b"1");
+        write_atomic_set(&[(&a, &[b"1", b"23"]), (&b, &[b"2"])]).unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), b"123", "parts in order");
         // b.json cannot be replaced (a folder is in the way): a stays old
         std::fs::remove_file(&b).unwrap();
         std::fs::create_dir_all(b.join("x")).unwrap();
         std::fs::remove_file(&a).unwrap();
-        assert!(write_atomic_set(&[(&a, b"new"), (&b, b"new")]).is_err());
+        assert!(write_atomic_set(&[(&a, &[b"new"]), (&b, &[b"new"])]).is_err());
         assert!(!a.exists(), "the first file of a failed set is removed");
         let left: Vec<_> = std::fs::read_dir(&dir)
             .unwrap()

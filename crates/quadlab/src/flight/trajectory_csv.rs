@@ -31,12 +31,51 @@ pub fn header() -> Vec<String> {
     h
 }
 
+/// A trajectory's CSV text in the blocks it was formatted in, in order,
+/// the header at the start of the first. A long log is formatted in
+/// parallel blocks; writing them one after the other ([`Self::parts`])
+/// gives the file without first copying them into one buffer (a copy, and
+/// the page faults of its fresh memory, were about as long as the write).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CsvText {
+    blocks: Vec<Vec<u8>>,
+}
+
+impl CsvText {
+    /// The blocks, to be written in this order.
+    pub fn parts(&self) -> Vec<&[u8]> {
+        self.blocks.iter().map(Vec::as_slice).collect()
+    }
+
+    /// Length of the text in bytes.
+    pub fn len(&self) -> usize {
+        self.blocks.iter().map(Vec::len).sum()
+    }
+
+    /// Whether the text is empty (never: it holds at least the header).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The text in one buffer (a single block is returned as it is).
+    pub fn into_bytes(mut self) -> Vec<u8> {
+        if self.blocks.len() == 1 {
+            return self.blocks.pop().unwrap_or_default();
+        }
+        let mut out = Vec::with_capacity(self.len());
+        for b in &self.blocks {
+            out.extend_from_slice(b);
+        }
+        out
+    }
+}
+
 /// The CSV text of a trajectory (shortest round-trip float formatting).
 ///
 /// The values are written exactly as `f64::to_string` writes them (see
 /// [`push_f64`]); numbers never need CSV quoting, so rows bypass the CSV
 /// writer.
-pub fn to_csv(traj: &Trajectory) -> Result<Vec<u8>, csv::Error> {
+pub fn to_csv(traj: &Trajectory) -> Result<CsvText, csv::Error> {
     to_csv_every(traj, 1)
 }
 
@@ -44,28 +83,34 @@ pub fn to_csv(traj: &Trajectory) -> Result<Vec<u8>, csv::Error> {
 /// one, so the final state is in the file): a smaller file at a lower rate
 /// for figures and spreadsheets; the metrics are computed from the full log
 /// whatever the file keeps. `every = 0` is taken as 1.
-pub fn to_csv_every(traj: &Trajectory, every: usize) -> Result<Vec<u8>, csv::Error> {
+pub fn to_csv_every(traj: &Trajectory, every: usize) -> Result<CsvText, csv::Error> {
     let every = every.max(1);
-    let rows = traj.len().div_ceil(every) + 1;
-    let mut w = csv::Writer::from_writer(Vec::with_capacity(rows * 400 + 512));
+    let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(header())?;
-    let mut out = w.into_inner().map_err(|e| e.into_error())?;
+    let head = w.into_inner().map_err(|e| e.into_error())?;
     let last = traj.len().saturating_sub(1);
     // Blocks of logged samples are formatted in parallel (rayon) and
-    // joined in order: the same bytes as one pass, in a fraction of the
+    // written in order: the same bytes as one pass, in a fraction of the
     // wall time of a long log (formatting is most of writing a flight).
     let block = SAMPLES_PER_TASK * every;
-    let blocks: Vec<Vec<u8>> = (0..traj.len().div_ceil(block))
+    let blocks = traj.len().div_ceil(block).max(1);
+    let blocks: Vec<Vec<u8>> = (0..blocks)
         .into_par_iter()
         .map(|b| {
             let (lo, hi) = (b * block, ((b + 1) * block).min(traj.len()));
-            let mut text = Vec::with_capacity((hi - lo).div_ceil(every) * 400 + 400);
+            // Room for typical values, so the block is not reallocated
+            // (capacity beyond what is written is never touched).
+            let rows = (hi - lo).div_ceil(every) + 1;
+            let mut text = Vec::with_capacity(rows * COLUMNS * BYTES_PER_VALUE + head.len());
+            if b == 0 {
+                text.extend_from_slice(&head);
+            }
             let mut buf = zmij::Buffer::new();
             for k in (lo..hi).filter(|k| k % every == 0 || *k == last) {
-                for (j, v) in row(traj, k).enumerate() {
-                    if j > 0 {
-                        text.push(b',');
-                    }
+                let [first, rest @ ..] = row(traj, k);
+                push_f64(&mut text, first, &mut buf);
+                for v in rest {
+                    text.push(b',');
                     push_f64(&mut text, v, &mut buf);
                 }
                 text.push(b'\n');
@@ -73,31 +118,44 @@ pub fn to_csv_every(traj: &Trajectory, every: usize) -> Result<Vec<u8>, csv::Err
             text
         })
         .collect();
-    for text in blocks {
-        out.extend_from_slice(&text);
-    }
-    Ok(out)
+    Ok(CsvText { blocks })
 }
 
-/// Logged samples per formatting task of [`to_csv_every`] (about 1 MB of
+/// Logged samples per formatting task of [`to_csv_every`] (about 2 MB of
 /// text at every = 1).
 const SAMPLES_PER_TASK: usize = 4096;
 
+/// Values in a row: time, 12 states, 4 references, 4 inputs, 4 rotor speeds.
+pub const COLUMNS: usize = 25;
+
+/// Bytes a typical value takes with its separator: a sign, 17 significant
+/// digits, up to five leading zeros after the point (`Display` writes
+/// plain decimals), the point and the comma.
+const BYTES_PER_VALUE: usize = 25;
+
 /// The values of logged sample `k`, in [`header`] order: what row `k` of
 /// the CSV holds (the Python `quadlab.simulate` builds its arrays from it).
+/// An array indexed directly: the formatting loop takes 250,000 of them
+/// for a 10 s flight logged at 1 kHz, and a chain of iterators cost more
+/// per value than the bookkeeping around the digits.
 ///
 /// # Panics
 /// If `k >= traj.len()`.
-pub fn row(traj: &Trajectory, k: usize) -> impl Iterator<Item = f64> + '_ {
-    std::iter::once(traj.t[k])
-        .chain(traj.x[k].iter().copied())
-        .chain(
-            REFERENCE_CHANNELS
-                .iter()
-                .map(move |(_, i)| traj.reference[k][*i]),
-        )
-        .chain(traj.u[k].iter().copied())
-        .chain(traj.omega[k])
+pub fn row(traj: &Trajectory, k: usize) -> [f64; COLUMNS] {
+    let (x, r, u, w) = (&traj.x[k], &traj.reference[k], &traj.u[k], &traj.omega[k]);
+    let mut v = [0.0; COLUMNS];
+    v[0] = traj.t[k];
+    for i in 0..12 {
+        v[1 + i] = x[i];
+    }
+    for (j, (_, i)) in REFERENCE_CHANNELS.iter().enumerate() {
+        v[13 + j] = r[*i];
+    }
+    for i in 0..4 {
+        v[17 + i] = u[i];
+        v[21 + i] = w[i];
+    }
+    v
 }
 
 /// Appends `v` exactly as `v.to_string()` does (Rust's `Display`: the
@@ -115,9 +173,10 @@ pub fn push_f64(out: &mut Vec<u8>, v: f64, buf: &mut zmij::Buffer) {
         out.extend_from_slice(v.to_string().as_bytes());
         return;
     }
-    // zmij writes `[-]d+[.d+][e(+|-)d+]`.
+    // zmij writes `[-]d+[.d+][e(+|-)d+]`; an exponent (at most `e-324`)
+    // is within the last five bytes, so only those are searched.
     let s = buf.format_finite(v).as_bytes();
-    if !s.contains(&b'e') {
+    if !s[s.len().saturating_sub(5)..].contains(&b'e') {
         // Plain notation (zmij's for exponents -5 to 15) is Display's, but
         // for the `.0` zmij gives an integer: most of a trajectory's values.
         out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
@@ -215,12 +274,12 @@ mod tests {
             &Input::zeros(),
             [1.0; 4],
         );
-        let text = String::from_utf8(to_csv(&t).unwrap()).unwrap();
+        let text = String::from_utf8(to_csv(&t).unwrap().into_bytes()).unwrap();
         let lines: Vec<_> = text.lines().collect();
         assert_eq!(lines.len(), 2);
         assert!(lines[0].starts_with("t [s],x [m],y [m],z [m],phi [rad]"));
         assert_eq!(lines[0].split(',').count(), lines[1].split(',').count());
-        assert_eq!(header().len(), 1 + 12 + 4 + 4 + 4);
+        assert_eq!(header().len(), COLUMNS);
     }
 
     fn formatted(v: f64) -> String {
@@ -289,7 +348,7 @@ mod tests {
             let x = StateVec::repeat(k as f64);
             t.push(k as f64, &x, &StateVec::zeros(), &Input::zeros(), [0.0; 4]);
         }
-        let text = String::from_utf8(to_csv_every(&t, 4).unwrap()).unwrap();
+        let text = String::from_utf8(to_csv_every(&t, 4).unwrap().into_bytes()).unwrap();
         let times: Vec<&str> = text
             .lines()
             .skip(1)
@@ -313,11 +372,14 @@ mod tests {
             t.push(f * 1e-3, &x, &StateVec::zeros(), &Input::repeat(f), [f; 4]);
         }
         for every in [1, 3, 7] {
-            let text = String::from_utf8(to_csv_every(&t, every).unwrap()).unwrap();
+            let csv = to_csv_every(&t, every).unwrap();
+            assert_eq!(csv.parts().len(), n.div_ceil(SAMPLES_PER_TASK * every));
+            assert_eq!(csv.parts().concat().len(), csv.len());
+            let text = String::from_utf8(csv.into_bytes()).unwrap();
             let mut expect = header().join(",") + "\n";
             let kept = (0..n).filter(|k| k % every == 0 || *k == n - 1);
             for k in kept {
-                let cells: Vec<String> = row(&t, k).map(|v| v.to_string()).collect();
+                let cells: Vec<String> = row(&t, k).iter().map(|v| v.to_string()).collect();
                 expect += &(cells.join(",") + "\n");
             }
             assert_eq!(text, expect, "every = {every}");

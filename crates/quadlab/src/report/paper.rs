@@ -532,7 +532,7 @@ fn flight_files(
         .map(|r| {
             let p = dir.join(csv_rel(r));
             let csv = trajectory_csv::to_csv_every(&r.result.trajectory, csv_every)?;
-            write_atomic(&p, &csv).map_err(|source| ReportError::Io {
+            write_atomic(&p, &csv.into_bytes()).map_err(|source| ReportError::Io {
                 path: p.display().to_string(),
                 source,
             })?;

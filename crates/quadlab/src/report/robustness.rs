@@ -312,7 +312,7 @@ pub fn write(dir: &Path, study: &RobustnessStudy) -> Result<Vec<PathBuf>, Report
         let rel = format!("{}/{}.csv", r.scenario.name, r.controller);
         write_listed(
             &dir.join(&rel),
-            &trajectory_csv::to_csv(&r.result.trajectory)?,
+            &trajectory_csv::to_csv(&r.result.trajectory)?.into_bytes(),
             &mut files,
         )?;
         records.push(Record {

@@ -262,7 +262,8 @@ pub fn run_flights_locked_on(
                     }
                     if let Some(traj) = &flown.trajectory {
                         let bytes = trajectory_csv::to_csv(traj)
-                            .map_err(|e| io_err("formatting a trajectory", e))?;
+                            .map_err(|e| io_err("formatting a trajectory", e))?
+                            .into_bytes();
                         let path = traj_dir.join(meta.trajectory_name(*key));
                         write_atomic(&path, &bytes).map_err(|e| io_err(path.display(), e))?;
                     }
