@@ -20,6 +20,7 @@
 
 use nalgebra::{Complex, DMatrix, Hessenberg};
 
+use super::pivot::negligible;
 use super::system::LoopSystem;
 
 /// `L(jω)` (or `L(e^{jωT})`) evaluator built from one Hessenberg reduction.
@@ -113,7 +114,7 @@ impl FrequencyResponse {
                 }
             }
             let piv = w[p + k];
-            if piv.norm() <= tiny {
+            if negligible(piv, tiny) {
                 return None;
             }
             let l = w[q + k] / piv;
@@ -132,7 +133,7 @@ impl FrequencyResponse {
         // Back substitution with the upper triangle.
         for i in (0..n).rev() {
             let piv = w[i * n + i];
-            if piv.norm() <= tiny {
+            if negligible(piv, tiny) {
                 return None;
             }
             let inv = piv.inv();

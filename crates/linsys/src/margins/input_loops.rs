@@ -55,6 +55,7 @@ use rayon::prelude::*;
 
 use super::error::MarginError;
 use super::freqresp::FrequencyResponse;
+use super::pivot::negligible;
 use super::system::{LoopSystem, eigenvalues};
 use super::{LoopMargins, MarginOptions, channel_margins, grid, integrator_tolerance};
 use crate::LinalgError;
@@ -227,7 +228,7 @@ impl SharedSchur {
         for &(j, size) in self.blocks.iter().rev() {
             if size == 1 {
                 let d = Complex::new(s.re - col(j)[j], s.im);
-                if d.norm() <= tiny {
+                if negligible(d, tiny) {
                     return None;
                 }
                 let x = Complex::new(xr[j], xi[j]) / d;
@@ -250,12 +251,12 @@ impl SharedSchur {
                     m.swap(0, 1);
                     r.swap(0, 1);
                 }
-                if m[0][0].norm() <= tiny {
+                if negligible(m[0][0], tiny) {
                     return None;
                 }
                 let l = m[1][0] / m[0][0];
                 let p = m[1][1] - l * m[0][1];
-                if p.norm() <= tiny {
+                if negligible(p, tiny) {
                     return None;
                 }
                 let x1 = (r[1] - l * r[0]) / p;

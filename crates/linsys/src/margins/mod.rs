@@ -34,6 +34,7 @@ mod error;
 mod freqresp;
 pub mod grid;
 mod input_loops;
+mod pivot;
 mod scalar;
 mod system;
 
