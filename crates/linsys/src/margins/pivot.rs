@@ -5,11 +5,16 @@
 use nalgebra::Complex;
 
 /// `|z| ≤ tiny`, decided exactly as `z.norm() <= tiny` (`hypot`) decides
-/// it, mostly without the `hypot`: `|z| ≥ max(|re|, |im|)`, and a
-/// faithfully rounded `hypot` cannot fall below the larger component (a
-/// float itself), so a component beyond `tiny` settles it. The test runs
-/// for every pivot at every frequency; `hypot` was 3–4 % of the samples
-/// of a 96-state `lqr --system`.
+/// it, mostly without the `hypot`: a component beyond `tiny` settles it,
+/// because `hypot(x, y) ≥ max(|x|, |y|)`. That holds for the exact value,
+/// for any faithfully rounded `hypot` (the larger component is a float
+/// below or at the exact value), and for glibc's algorithm (≥ 2.35, error
+/// below one ulp): it returns `|x| + |y|` when the smaller is below
+/// 2⁻⁵⁴ of the larger, and otherwise starts from the square root of a
+/// rounded `x² + y²`, which is at least the rounded `max²`, whose root is
+/// the larger component. The test below checks it on components of every
+/// ratio. The pivot test runs for every pivot at every frequency; `hypot`
+/// was 3–4 % of the samples of a 96-state `lqr --system`.
 #[inline]
 pub(crate) fn negligible(z: Complex<f64>, tiny: f64) -> bool {
     if z.re.abs() > tiny || z.im.abs() > tiny {
@@ -54,20 +59,41 @@ mod tests {
                 }
             }
         }
+        // Random pairs whose components differ by every ratio from 1 to
+        // 2^-130, where hypot is closest to the larger component; half of
+        // them around `tiny`, half at every magnitude down to subnormals.
         let mut state = 0x2545_F491_4F6C_DD1Du64;
-        for _ in 0..100_000 {
+        let mut next = || {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
-            let scale = 10f64.powi((state % 40) as i32 - 30);
-            let re = ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * scale;
-            let im = ((state >> 20) as f64 / (1u64 << 44) as f64 - 0.5) * scale;
+            state
+        };
+        for _ in 0..100_000 {
+            let (a, b, c) = (next(), next(), next());
+            let unit = |v: u64| (v >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            let scale = if c & (1 << 21) == 0 {
+                10f64.powi((c % 40) as i32 - 30)
+            } else {
+                2f64.powi(30 - (c % 1100) as i32)
+            };
+            let re = unit(a) * scale;
+            let im = unit(b) * scale * 2f64.powi(-(((c >> 8) % 131) as i32));
+            let (re, im) = if c & (1 << 20) == 0 {
+                (re, im)
+            } else {
+                (im, re)
+            };
             check(re, im, tiny);
-            // at the threshold: |z| itself and the float just below it
+            // at the threshold: |z| itself, the larger component and the
+            // floats just below them
             let r = Complex::new(re, im).norm();
-            if r > 0.0 {
-                check(re, im, r);
-                check(re, im, f64::from_bits(r.to_bits() - 1));
+            let m = re.abs().max(im.abs());
+            for t in [r, m] {
+                if t > 0.0 {
+                    check(re, im, t);
+                    check(re, im, f64::from_bits(t.to_bits() - 1));
+                }
             }
         }
     }

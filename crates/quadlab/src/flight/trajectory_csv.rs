@@ -36,7 +36,7 @@ pub fn header() -> Vec<String> {
 /// parallel blocks; writing them one after the other ([`Self::parts`])
 /// gives the file without first copying them into one buffer (a copy, and
 /// the page faults of its fresh memory, were about as long as the write).
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone)]
 pub struct CsvText {
     blocks: Vec<Vec<u8>>,
 }
@@ -128,10 +128,19 @@ const SAMPLES_PER_TASK: usize = 4096;
 /// Values in a row: time, 12 states, 4 references, 4 inputs, 4 rotor speeds.
 pub const COLUMNS: usize = 25;
 
+/// Where [`row`] puts each group of values.
+const STATES_AT: usize = 1;
+const REFERENCES_AT: usize = STATES_AT + 12;
+const INPUTS_AT: usize = REFERENCES_AT + REFERENCE_CHANNELS.len();
+const SPEEDS_AT: usize = INPUTS_AT + 4;
+const _: () = assert!(SPEEDS_AT + 4 == COLUMNS);
+
 /// Bytes a typical value takes with its separator: a sign, 17 significant
-/// digits, up to five leading zeros after the point (`Display` writes
-/// plain decimals), the point and the comma.
-const BYTES_PER_VALUE: usize = 25;
+/// digits and the point, `0.` and up to five zeros after it (`Display`
+/// writes plain decimals: `-0.0000012345678901234567` is 25 bytes), and
+/// the comma. Smaller values take more (their zeros); a block that holds
+/// many of them grows as a `Vec` does.
+const BYTES_PER_VALUE: usize = 26;
 
 /// The values of logged sample `k`, in [`header`] order: what row `k` of
 /// the CSV holds (the Python `quadlab.simulate` builds its arrays from it).
@@ -145,16 +154,12 @@ pub fn row(traj: &Trajectory, k: usize) -> [f64; COLUMNS] {
     let (x, r, u, w) = (&traj.x[k], &traj.reference[k], &traj.u[k], &traj.omega[k]);
     let mut v = [0.0; COLUMNS];
     v[0] = traj.t[k];
-    for i in 0..12 {
-        v[1 + i] = x[i];
-    }
+    v[STATES_AT..REFERENCES_AT].copy_from_slice(x.as_slice());
     for (j, (_, i)) in REFERENCE_CHANNELS.iter().enumerate() {
-        v[13 + j] = r[*i];
+        v[REFERENCES_AT + j] = r[*i];
     }
-    for i in 0..4 {
-        v[17 + i] = u[i];
-        v[21 + i] = w[i];
-    }
+    v[INPUTS_AT..SPEEDS_AT].copy_from_slice(u.as_slice());
+    v[SPEEDS_AT..].copy_from_slice(w);
     v
 }
 
@@ -265,6 +270,14 @@ mod tests {
     use crate::model::{Input, StateVec};
 
     #[test]
+    fn an_empty_log_is_the_header_alone() {
+        let csv = to_csv(&Trajectory::default()).unwrap();
+        assert_eq!(csv.parts().len(), 1);
+        let text = String::from_utf8(csv.into_bytes()).unwrap();
+        assert_eq!(text, header().join(",") + "\n");
+    }
+
+    #[test]
     fn header_and_rows_line_up() {
         let mut t = Trajectory::default();
         t.push(
@@ -355,7 +368,10 @@ mod tests {
             .map(|l| l.split(',').next().unwrap())
             .collect();
         assert_eq!(times, ["0", "4", "8", "9"]);
-        assert_eq!(to_csv_every(&t, 1).unwrap(), to_csv(&t).unwrap());
+        assert_eq!(
+            to_csv_every(&t, 1).unwrap().into_bytes(),
+            to_csv(&t).unwrap().into_bytes()
+        );
     }
 
     /// A log of several formatting blocks, kept at a rate that does not
