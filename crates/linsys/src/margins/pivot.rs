@@ -62,13 +62,7 @@ mod tests {
         // Random pairs whose components differ by every ratio from 1 to
         // 2^-130, where hypot is closest to the larger component; half of
         // them around `tiny`, half at every magnitude down to subnormals.
-        let mut state = 0x2545_F491_4F6C_DD1Du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = crate::test_matrices::xorshift(0x2545_F491_4F6C_DD1D);
         for _ in 0..100_000 {
             let (a, b, c) = (next(), next(), next());
             let unit = |v: u64| (v >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
