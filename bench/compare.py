@@ -11,8 +11,11 @@ and flies the same flight -- 0.1 x paper case 2, nonlinear (quaternion)
 plant, LQR at every step, dt = 10 us, 10 s (10^6 RK4 steps), logged at
 1 kHz -- with `quadlab run` and with the C program, interleaved
 (`--repeats` rounds of quadlab, C, C without contraction), each a whole
-process writing its log. It prints the CPU, the load, best-of and median
-wall times, the ratio quadlab / C, and the largest absolute difference of
+process writing its log; in the same rounds both programs fly it once more
+with the log off (only the first and the last state), which leaves the
+flight loop and each program's fixed costs. It prints the CPU, the load,
+best-of and median wall times, the ratio quadlab / C (logged against
+logged, log off against log off), and the largest absolute difference of
 the 12 states at the logged samples (quadlab vs each C build). Exit status
 0 when the trajectories agree to 1e-9, 3 otherwise.
 
@@ -753,19 +756,29 @@ def vs_c(args):
             cmd = [args.cc, "-O3", "-march=native", *extra, "-o", out, src, "-lm"]
             run(cmd, root, " ".join(cmd))
             builds[name] = (out, " ".join(["cc", *cmd[1:-4], "flight.c -lm"]), out + ".log")
-        inp = os.path.join(tmp, "flight.in")
-        with open(inp, "w") as f:
-            f.write(f"{args.dt!r} {steps} {log_every}\n")
-            f.write(" ".join(repr(v) for v in x0) + "\n")
-            f.write(" ".join(repr(v) for v in xref) + "\n")
-            for row in gain:
-                f.write(" ".join(repr(float(v)) for v in row) + "\n")
-        toml = os.path.join(tmp, "flight.toml")
-        with open(toml, "w") as f:
-            f.write(SCENARIO.format(dt=args.dt, duration=args.duration, log_every=log_every,
-                                    x0=", ".join(repr(float(v)) for v in x0), zref=Z_REF))
-        ql_cmd = [exe, "run", toml, "--out", os.path.join(tmp, "out")]
-        times = {name: ([], []) for name in ["quadlab run", *builds]}
+        # The flight as logged, and again with the log off (one sample
+        # every `steps`: the first and the last state), which leaves the
+        # flight loop itself and each program's fixed costs.
+        inputs, tomls = {}, {}
+        for kind, every in (("logged", log_every), ("loop", steps)):
+            inputs[kind] = os.path.join(tmp, f"flight-{kind}.in")
+            with open(inputs[kind], "w") as f:
+                f.write(f"{args.dt!r} {steps} {every}\n")
+                f.write(" ".join(repr(v) for v in x0) + "\n")
+                f.write(" ".join(repr(v) for v in xref) + "\n")
+                for row in gain:
+                    f.write(" ".join(repr(float(v)) for v in row) + "\n")
+            tomls[kind] = os.path.join(tmp, f"flight-{kind}.toml")
+            with open(tomls[kind], "w") as f:
+                f.write(SCENARIO.format(dt=args.dt, duration=args.duration, log_every=every,
+                                        x0=", ".join(repr(float(v)) for v in x0), zref=Z_REF))
+        inp = inputs["logged"]
+        ql_cmd = [exe, "run", tomls["logged"], "--out", os.path.join(tmp, "out")]
+        loop_cmds = {
+            "quadlab run, log off": [exe, "run", tomls["loop"], "--out", os.path.join(tmp, "loop")],
+            "C, log off": [builds["C"][0], inputs["loop"], os.path.join(tmp, "loop.log")],
+        }
+        times = {name: ([], []) for name in ["quadlab run", *builds, *loop_cmds]}
 
         def fly(name, cmd):
             wall, cpu = wall_and_cpu(cmd, root, name)
@@ -777,6 +790,8 @@ def vs_c(args):
             fly("quadlab run", ql_cmd)
             for name, (path, _, log) in builds.items():
                 fly(name, [path, inp, log])
+            for name, cmd in loop_cmds.items():
+                fly(name, cmd)
         load1 = os.getloadavg()
         ql = read_csv_states(os.path.join(tmp, "out", "trajectory.csv"))
         diffs = {name: max_abs_diff(ql, read_c_states(log))
@@ -791,17 +806,19 @@ def vs_c(args):
       f"{len(ql)} samples logged")
     for name, (_, cmd, _) in builds.items():
         w(f"{name}: {cmd}")
-    w(f"  {'whole process, log written':<27} {'wall best':>9} {'median':>9} {'cpu best':>9} "
+    w(f"  {'whole process':<27} {'wall best':>9} {'median':>9} {'cpu best':>9} "
       f"{'median':>9}   quadlab / it: wall best, median; cpu best, median")
-    ql_t = times["quadlab run"]
     for name, (walls, cpus) in times.items():
-        ratios = "" if name == "quadlab run" else (
+        # Each C row against the quadlab row of the same kind of run.
+        ql_t = times["quadlab run, log off" if name.endswith("log off") else "quadlab run"]
+        ratios = "" if name.startswith("quadlab run") else (
             f"   {min(ql_t[0]) / min(walls):.2f}, {median(ql_t[0]) / median(walls):.2f}; "
             f"{min(ql_t[1]) / min(cpus):.2f}, {median(ql_t[1]) / median(cpus):.2f}")
         w(f"  {name:<27} {fmt_t(min(walls)):>9} {fmt_t(median(walls)):>9} "
           f"{fmt_t(min(cpus)):>9} {fmt_t(median(cpus)):>9}{ratios}")
     w(f"  ({args.repeats} interleaved rounds; quadlab run also writes trajectory.csv with 25 "
-      f"columns and metrics.json)")
+      f"columns and metrics.json; \"log off\": both programs log only the first and the "
+      f"last state, which leaves the flight loop and each program's fixed costs)")
     ok = True
     for name, (d, t, state) in diffs.items():
         w(f"  max |x_quadlab - x_{name}| = {d:.1e} (at t = {t:g} s, {state})")
