@@ -10,7 +10,7 @@
 //! real flight (`Simulation::run`, so with the engine's own per-step work); and a
 //! 10-second nonlinear LQR flight that does not diverge (case 2's initial
 //! state scaled by 0.1; the full case 2 reaches the pitch singularity at
-//! t = 0.264 s).
+//! t = 0.264 s), and the formatting of that flight's `trajectory.csv`.
 //!
 //! Run with short times on small machines:
 //! `cargo bench --bench sim -- --warm-up-time 1 --measurement-time 3`.
@@ -23,6 +23,7 @@ use quadlab::controllers::ControllerSpec;
 use quadlab::controllers::cascade::{CascadeOptions, PidCascade};
 use quadlab::controllers::lqr::{Lqr, LqrDesign, LqrOptions, ReferenceLaw, design};
 use quadlab::flight::run;
+use quadlab::flight::trajectory_csv::to_csv;
 use quadlab::model::Input;
 use quadlab::model::state::idx;
 use quadlab::model::{Actuator, ActuatorConfig, External, QuadParams, StateVec};
@@ -180,6 +181,11 @@ fn flight_lqr_nonlinear_small(c: &mut Criterion) {
     assert!(res.status.completed(), "{}", res.status);
     g.bench_function("nonlinear/lqr", |b| {
         b.iter(|| run(black_box(&s)).expect("flies"))
+    });
+    // Its `trajectory.csv` (10,001 rows of 25 values), formatted as
+    // `quadlab run` formats it (in parallel blocks, on every core).
+    g.bench_function("nonlinear/lqr: trajectory.csv", |b| {
+        b.iter(|| to_csv(black_box(&res.trajectory)).expect("formats").len())
     });
     g.finish();
 }
