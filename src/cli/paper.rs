@@ -1,10 +1,12 @@
-//! `quadlab paper [--out DIR] [--full-rate]`: the whole reproduction.
+//! `quadlab paper [--out DIR] [--full-rate] [--engine E]`: the whole
+//! reproduction.
 
 use std::path::PathBuf;
 
 use clap::Args;
 
 use super::CliError;
+use quadlab::flight::batch::Engine;
 use quadlab::{report, studies};
 
 /// Arguments of `quadlab paper`.
@@ -17,12 +19,18 @@ pub struct PaperArgs {
     /// 100 Hz the figures need (about ten times the disk space).
     #[arg(long)]
     pub full_rate: bool,
+    /// Flight engine: auto (AVX2 if the CPU has it, else AVX-512, else
+    /// scalar), scalar, avx2 (a run's three flights in one batch of 4
+    /// lanes), avx512 (of 8); every engine gives the same files.
+    #[arg(long, value_name = "E", default_value = "auto")]
+    pub engine: String,
 }
 
 /// Runs the command.
 pub fn run(args: &PaperArgs) -> Result<(), CliError> {
+    let engine = Engine::from_name(&args.engine).map_err(CliError::input)?;
     super::prepare_out("--out", &args.out)?;
-    let study = studies::paper::run().map_err(|e| CliError::Internal(e.into()))?;
+    let study = studies::paper::run(engine).map_err(|e| CliError::Internal(e.into()))?;
     let rate = if args.full_rate {
         report::paper::CsvRate::Full
     } else {

@@ -33,6 +33,7 @@ use quadlab::analysis::stability::{self, Eigenvalue};
 use quadlab::analysis::{CrossingTime, StepInfoOptions, step_info as signal_step_info};
 use quadlab::controllers::ControllerSpec;
 use quadlab::controllers::lqr::{LqrOptions, QOrder};
+use quadlab::flight::batch::Engine;
 use quadlab::flight::summary::RunSummary;
 use quadlab::flight::{self, trajectory_csv};
 use quadlab::linalg::margins::{LoopSystem, MarginError, MarginOptions, loop_margins};
@@ -691,7 +692,8 @@ fn sweep(
 fn paper(py: Python<'_>, out: PathBuf) -> PyResult<(String, Vec<String>)> {
     // The study only computes; on Ctrl-C it is left to finish in the
     // background and dropped, and nothing is written.
-    let study = run_interruptible(py, None, studies::paper::run)?.map_err(runtime_error)?;
+    let study = run_interruptible(py, None, || studies::paper::run(Engine::detect()))?
+        .map_err(runtime_error)?;
     let dir = out.clone();
     // Writing is not interrupted half-way: Ctrl-C waits for the files.
     let files = run_interruptible(py, Some(Arc::new(AtomicBool::new(false))), move || {

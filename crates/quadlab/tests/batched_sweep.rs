@@ -11,8 +11,8 @@
 //! count that leaves partial batches. The reference steps mid-flight and
 //! the log takes every third step, so a lane that stops between two
 //! logged samples logs its last state with the reference it last had.
-//! The Euler-angle plant, which is not
-//! batched, checks the automatic fallback to the scalar engine.
+//! The Euler-angle plant is batched as well, its pitch singularity
+//! checked lane by lane.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -83,6 +83,11 @@ fn dir(tag: &str) -> PathBuf {
 /// Rotor limits and motor lag (the scalar actuator of every lane).
 const REAL_ROTORS: &str = "[actuator]\nlimits = true\nmotor_time_constant = 0.03";
 
+/// Rotor limits without motor lag: the engine commands them lane-wise
+/// too, desaturating a command beyond the limits by the lane's scalar
+/// mixer; no motor time constant is drawn.
+const LIMITED_ROTORS: &str = "[actuator]\nlimits = true";
+
 /// Ideal rotors: the engine commands them lane-wise
 /// (`model::actuator_lanes`); no motor time constant is drawn.
 const IDEAL_ROTORS: &str = "";
@@ -95,7 +100,7 @@ fn config(d: &Path, plant: &str, velocity: f64, actuator: &str) -> SweepConfig {
         .replace("ACTUATOR", actuator);
     std::fs::write(d.join("scenario.toml"), scenario).unwrap();
     let mut text = SWEEP.replace("PLANT", plant);
-    if actuator == IDEAL_ROTORS {
+    if actuator != REAL_ROTORS {
         // A spread of a nominal 0 is refused: the rotors stay ideal.
         text = text.replace(
             "motor_time_constant = { dist = \"uniform\", percent = 20 }\n",
@@ -170,6 +175,15 @@ fn same_on_every_engine(plant: &str, velocity: f64, actuator: &str) {
         completed >= 10,
         "{plant}: {completed} completed\n{reasons:#?}"
     );
+    if actuator.contains("limits") {
+        // The limits are met: some completed flights were clamped.
+        let i = quadlab::studies::sweep::row::metric_index("saturated_fraction").unwrap();
+        let clamped = rows
+            .iter()
+            .filter(|r| r.metrics[i].is_some_and(|f| f > 0.0))
+            .count();
+        assert!(clamped >= 3, "{plant}: {clamped} flights clamped");
+    }
     assert!(
         reference.len() == 1 + 2 * 2 * 4,
         "{plant}: {} files",
@@ -215,11 +229,16 @@ fn nonlinear_sweep_with_ideal_rotors_is_the_same_on_every_engine() {
 }
 
 #[test]
+fn nonlinear_sweep_with_rotor_limits_alone_is_the_same_on_every_engine() {
+    same_on_every_engine("nonlinear", 9.0, LIMITED_ROTORS);
+}
+
+#[test]
 fn linear_sweep_is_the_same_on_every_engine() {
     same_on_every_engine("linear", 9.0, REAL_ROTORS);
 }
 
 #[test]
-fn euler_plant_falls_back_to_the_scalar_engine() {
+fn euler_sweep_is_the_same_on_every_engine() {
     same_on_every_engine("nonlinear-euler", 9.0, REAL_ROTORS);
 }

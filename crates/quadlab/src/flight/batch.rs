@@ -3,17 +3,19 @@
 //! has, else the scalar engine flight by flight. Either way each flight's
 //! result is the one [`run_with_design`] gives it, to the bit.
 //!
-//! A batch is one plant kind, timing, reference, initial state and
-//! controller design (a sweep's flights of one controller); each lane
-//! brings its own plant parameters, rotors (limits, motor lag), sensor and
-//! disturbance realizations (seeded from its scenario as [`run_with_design`]
-//! seeds them) and the effectiveness mismatch of its drawn `kf`, `km`.
-//! What falls back to the scalar engine: the `nonlinear-euler` plant (its
-//! singularity check is per step), scenarios that differ in more than
-//! that, a linear plant whose lanes have zeros in different places, and
+//! A batch is one plant kind, timing, reference and controller design (a
+//! sweep's flights of one controller; a paper run's flight, its twin and
+//! its flight with rotor limits); each lane brings its own initial state,
+//! plant parameters, rotors (limits, motor lag), sensor and disturbance
+//! realizations (seeded from its scenario as [`run_with_design`] seeds
+//! them) and the effectiveness mismatch of its drawn `kf`, `km`.
+//! What falls back to the scalar engine: scenarios that differ in more
+//! than that, a linear plant whose lanes have zeros in different places, and
 //! every flight when the CPU has neither AVX2 nor AVX-512 (or is not
 //! x86-64). Within a batch, controllers without a lane-wise implementation
 //! fly as one scalar controller per lane (`controllers::lanes`).
+
+use rayon::prelude::*;
 
 use super::run::{RunError, derive_seed, run_with_design};
 use crate::controllers::DesignContext;
@@ -21,7 +23,7 @@ use crate::controllers::lanes::{LaneControllers, lane_controller};
 use crate::disturbances::Environment;
 use crate::model::lanes::Lanes;
 use crate::model::{Actuator, QuadParams, StateVec};
-use crate::plants::{LinearLanes, PlantKind, QuaternionLanes};
+use crate::plants::{EulerLanes, LinearLanes, PlantKind, QuaternionLanes};
 use crate::scenario::Scenario;
 use crate::sensors::NoisySensor;
 use crate::sim::batch::{Lane, LaneController, LaneLog, LaneRun, simulate_lanes};
@@ -116,7 +118,6 @@ fn same_batch(a: &Scenario, b: &Scenario) -> bool {
         && a.sim == b.sim
         && a.controller == b.controller
         && a.reference == b.reference
-        && a.x0 == b.x0
         && a.sensor.is_perfect() == b.sensor.is_perfect()
 }
 
@@ -170,35 +171,27 @@ impl<const L: usize> LaneController<L> for Mismatch<'_, L> {
 /// `scenarios`, each as [`run_with_design`] returns it. A batched flight
 /// fills the log `log_for(i)` gives for scenario `i` (a full trajectory,
 /// or only the headline's columns; pass one with memory to reuse); a
-/// flight the scalar engine flies logs its full trajectory.
+/// flight the scalar engine flies logs its full trajectory. The batches
+/// and the flights flown alone are parallel rayon tasks (each result is
+/// the same whatever the scheduling).
 pub fn fly_batch(
     scenarios: &[Scenario],
     nominal: &QuadParams,
     engine: Engine,
     log_for: &mut dyn FnMut(usize) -> LaneLog,
 ) -> Vec<Result<LaneRun, RunError>> {
-    let scalar = |s: &Scenario| {
-        run_with_design(s, nominal).map(|result| LaneRun {
-            result,
-            columns: None,
-        })
-    };
-    let mut out: Vec<Option<Result<LaneRun, RunError>>> = std::iter::repeat_with(|| None)
-        .take(scenarios.len())
-        .collect();
     let lanes = engine.lanes();
-    // Classes of scenarios that can share a batch, in order of appearance.
+    // The flights flown alone, and the classes of scenarios that can share
+    // a batch, in order of appearance.
+    let mut alone: Vec<usize> = Vec::new();
     let mut classes: Vec<Vec<usize>> = Vec::new();
     for (i, s) in scenarios.iter().enumerate() {
         let checked = s
             .check_timing_and_sensor()
             .and_then(|()| s.check_memory(s.sim.log_every));
-        let batchable = engine.available()
-            && lanes > 1
-            && checked.is_ok()
-            && matches!(s.plant, PlantKind::Nonlinear | PlantKind::Linear);
+        let batchable = engine.available() && lanes > 1 && checked.is_ok();
         if !batchable {
-            out[i] = Some(scalar(s));
+            alone.push(i);
             continue;
         }
         match classes.iter_mut().find(|c| same_batch(&scenarios[c[0]], s)) {
@@ -206,30 +199,57 @@ pub fn fly_batch(
             None => classes.push(vec![i]),
         }
     }
-    for chunk in classes.iter().flat_map(|c| c.chunks(lanes)) {
-        let group: Vec<&Scenario> = chunk.iter().map(|&i| &scenarios[i]).collect();
-        let logs: Vec<LaneLog> = chunk.iter().map(|&i| log_for(i)).collect();
-        match fly_lanes(engine, &group, nominal, logs) {
-            Some(Ok(results)) => {
-                for (&i, r) in chunk.iter().zip(results) {
-                    out[i] = Some(Ok(r));
-                }
-            }
-            Some(Err(e)) => {
-                for &i in chunk {
-                    out[i] = Some(Err(e.clone()));
-                }
-            }
-            None => {
-                for &i in chunk {
-                    out[i] = Some(scalar(&scenarios[i]));
-                }
-            }
-        }
+    let mut units: Vec<(Vec<usize>, Vec<LaneLog>)> = classes
+        .iter()
+        .flat_map(|c| c.chunks(lanes))
+        .map(|chunk| (chunk.to_vec(), chunk.iter().map(|&i| log_for(i)).collect()))
+        .collect();
+    units.extend(alone.into_iter().map(|i| (vec![i], Vec::new())));
+    let flown: Vec<Vec<(usize, Result<LaneRun, RunError>)>> = units
+        .into_par_iter()
+        .map(|(chunk, logs)| fly_unit(scenarios, nominal, engine, &chunk, logs))
+        .collect();
+    let mut out: Vec<Option<Result<LaneRun, RunError>>> = std::iter::repeat_with(|| None)
+        .take(scenarios.len())
+        .collect();
+    for (i, r) in flown.into_iter().flatten() {
+        out[i] = Some(r);
     }
     out.into_iter()
         .map(|r| r.unwrap_or_else(|| unreachable!("every flight is flown")))
         .collect()
+}
+
+/// The flights `chunk` of `scenarios`: one batch when they have `logs`
+/// (the scalar engine after all if the batch does not apply), else the
+/// one flight alone on the scalar engine.
+fn fly_unit(
+    scenarios: &[Scenario],
+    nominal: &QuadParams,
+    engine: Engine,
+    chunk: &[usize],
+    logs: Vec<LaneLog>,
+) -> Vec<(usize, Result<LaneRun, RunError>)> {
+    let scalar = |i: usize| {
+        let run = run_with_design(&scenarios[i], nominal).map(|result| LaneRun {
+            result,
+            columns: None,
+        });
+        (i, run)
+    };
+    if logs.is_empty() {
+        return chunk.iter().map(|&i| scalar(i)).collect();
+    }
+    let group: Vec<&Scenario> = chunk.iter().map(|&i| &scenarios[i]).collect();
+    match fly_lanes(engine, &group, nominal, logs) {
+        Some(Ok(results)) => chunk
+            .iter()
+            .copied()
+            .zip(results.into_iter().map(Ok))
+            .collect(),
+        Some(Err(e)) => chunk.iter().map(|&i| (i, Err(e.clone()))).collect(),
+        None => chunk.iter().map(|&i| scalar(i)).collect(),
+    }
 }
 
 /// One batch of at most `engine.lanes()` compatible scenarios on `engine`,
@@ -350,11 +370,87 @@ fn fly_group<const L: usize>(
             }
             None => return None,
         },
-        PlantKind::NonlinearEuler => return None,
+        PlantKind::NonlinearEuler => {
+            let max_pitch = first.sim.bounds.max_pitch_deg.to_radians();
+            simulate_lanes(
+                &EulerLanes::new(&params, max_pitch),
+                &mut controller,
+                &first.reference,
+                lanes,
+                &first.sim,
+            )
+        }
     };
     Some(
         flown
             .map(|r| r.into_iter().take(n).collect())
             .map_err(RunError::from),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controllers::ControllerSpec;
+    use crate::flight::run;
+    use crate::flight::twin::twin;
+    use crate::scenario::preset;
+    use crate::sim::Trajectory;
+
+    /// A paper run's three flights — the flight, its twin from an offset
+    /// start and the flight with rotor limits — in one batch: lanes that
+    /// differ in initial state and in rotor limits (the limited lane
+    /// desaturating many of its commands) each give the scalar engine's
+    /// result to the bit, on every engine this CPU has; on the Euler-angle
+    /// plant too, where the LQR's flights stop at the pitch singularity.
+    #[test]
+    fn a_batch_of_different_starts_and_rotor_limits_is_each_flight_alone() {
+        let (mut clamped, mut singular) = (0, 0);
+        for plant in [
+            PlantKind::Nonlinear,
+            PlantKind::Linear,
+            PlantKind::NonlinearEuler,
+        ] {
+            for controller in ["pid", "lqr"] {
+                let mut s = preset("paper-case2").unwrap_or_else(|| unreachable!());
+                s.plant = plant;
+                s.controller = ControllerSpec::by_name(controller).unwrap();
+                // The paper's 20 µs step, the first 0.4 s.
+                s.sim.duration = 0.4;
+                s.sim.log_every = 7;
+                let mut limited = s.clone();
+                limited.actuator.limits = true;
+                let flights = [s.clone(), twin(&s), limited];
+                let alone: Vec<String> = flights
+                    .iter()
+                    .map(|f| format!("{:?}", run(f).unwrap()))
+                    .collect();
+                clamped += run(&flights[2]).unwrap().saturated_updates;
+                singular += alone
+                    .iter()
+                    .filter(|a| a.contains("PitchSingularity"))
+                    .count();
+                for engine in [Engine::Avx2, Engine::Avx512]
+                    .into_iter()
+                    .filter(|e| e.available())
+                {
+                    let mut log_for = |_| LaneLog::Trajectory(Trajectory::default());
+                    let batch = fly_batch(&flights, &s.design_params, engine, &mut log_for);
+                    for (i, (b, a)) in batch.into_iter().zip(&alone).enumerate() {
+                        let b = b.unwrap();
+                        assert!(b.columns.is_none());
+                        assert!(
+                            format!("{:?}", b.result) == *a,
+                            "{plant:?} {controller} flight {i} on {engine:?}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(clamped > 100, "{clamped} clamped updates");
+        assert!(
+            singular >= 2,
+            "{singular} flights stopped at the singularity"
+        );
+    }
 }

@@ -67,12 +67,13 @@ impl Sensitivity {
 pub fn run_with_twin(s: &Scenario) -> Result<(SimResult, Sensitivity), RunError> {
     let (a, b) = rayon::join(|| run(s), || run(&twin(s)));
     let a = a?;
-    let sensitivity = compare(&a, &b?);
+    let sensitivity = sensitivity(&a, &b?);
     Ok((a, sensitivity))
 }
 
-/// `s` with its initial x offset by [`TWIN_OFFSET`].
-fn twin(s: &Scenario) -> Scenario {
+/// `s` with its initial x offset by [`TWIN_OFFSET`]: the scenario of its
+/// twin flight.
+pub fn twin(s: &Scenario) -> Scenario {
     let mut twin = s.clone();
     twin.x0[idx::X] += TWIN_OFFSET;
     twin
@@ -80,7 +81,7 @@ fn twin(s: &Scenario) -> Scenario {
 
 /// The [`Sensitivity`] of the flight `a` against `b`, the flight of its
 /// [`twin`].
-fn compare(a: &SimResult, b: &SimResult) -> Sensitivity {
+pub fn sensitivity(a: &SimResult, b: &SimResult) -> Sensitivity {
     let (mut max_deviation, mut state, mut time) = (0.0, STATE_NAMES[0], 0.0);
     let (ta, tb) = (&a.trajectory, &b.trajectory);
     for ((t, xa), xb) in ta.t.iter().zip(&ta.x).zip(&tb.x) {
@@ -118,7 +119,7 @@ mod tests {
         s.sim.duration = 2.0;
         s.controller = ControllerSpec::Hover(Default::default());
         let (flight, sens) = run_with_twin(&s).unwrap();
-        assert_eq!(sens, compare(&flight, &run(&twin(&s)).unwrap()));
+        assert_eq!(sens, sensitivity(&flight, &run(&twin(&s)).unwrap()));
         // open loop at hover: x keeps the offset exactly (up to rounding)
         assert!((sens.max_deviation - TWIN_OFFSET).abs() < 1e-15, "{sens:?}");
         assert_eq!(sens.state, "x");

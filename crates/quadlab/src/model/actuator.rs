@@ -79,6 +79,18 @@ impl Demand {
     }
 }
 
+/// The mixer, rotor range and limits of rotors without motor lag
+/// ([`Actuator::lag_free`]).
+#[derive(Debug, Clone, Copy)]
+pub struct LagFree<'a> {
+    /// The mixer.
+    pub mixer: &'a Mixer,
+    /// `[ω_min, ω_max]` of the vehicle.
+    pub range: (f64, f64),
+    /// The limits enforced, if any (the range, when on).
+    pub limits: Option<(f64, f64)>,
+}
+
 /// The four rotors: current speeds, commands and the clamping record.
 #[derive(Debug, Clone)]
 pub struct Actuator {
@@ -151,12 +163,15 @@ impl Actuator {
         Ok(next.clamped)
     }
 
-    /// The mixer and rotor range `[ω_min, ω_max]` of ideal rotors (no
-    /// limits, no lag), whose command is the unlimited allocation applied
-    /// at once: what `model::actuator_lanes` needs to do this actuator's
-    /// work lane-wise. `None` with limits or motor lag.
-    pub fn ideal_mixer(&self) -> Option<(&Mixer, (f64, f64))> {
-        (self.limits.is_none() && self.tau == 0.0).then_some((&self.mixer, self.range))
+    /// What `model::actuator_lanes` needs to do the work of rotors without
+    /// motor lag lane-wise (their command is applied at once and held until
+    /// the next). `None` with motor lag.
+    pub fn lag_free(&self) -> Option<LagFree<'_>> {
+        (self.tau == 0.0).then_some(LagFree {
+            mixer: &self.mixer,
+            range: self.range,
+            limits: self.limits,
+        })
     }
 
     /// An empty demand record against this vehicle's rotor range.

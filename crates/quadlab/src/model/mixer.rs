@@ -44,6 +44,11 @@ pub struct Mixer {
     inv: [f64; 4],
 }
 
+/// How far (in rad²/s²) an `s_i` of the unlimited inverse may lie outside
+/// `[ω_min², ω_max²]` and still count as within the limits (the command is
+/// then only clamped to them, not desaturated).
+pub(crate) const FIT_TOLERANCE: f64 = 1e-12;
+
 /// Coefficients of `s_i` in (S, a, b, c): `s_i = S/4 + ca·a + cb·b + cc·c`.
 const COEF: [[f64; 3]; 4] = [
     [0.0, 0.5, 0.25],   // s1: +b/2 + c/4
@@ -114,7 +119,10 @@ impl Mixer {
         let (s, mut a, mut b, mut c) = self.normalized(u);
         let (lo, hi) = (wmin * wmin, wmax * wmax);
         let sq = squares;
-        let fits = |v: &[f64; 4]| v.iter().all(|x| *x >= lo - 1e-12 && *x <= hi + 1e-12);
+        let fits = |v: &[f64; 4]| {
+            v.iter()
+                .all(|x| *x >= lo - FIT_TOLERANCE && *x <= hi + FIT_TOLERANCE)
+        };
         let mut clamped = false;
         let mut s_used = s;
         if !fits(&sq(s, a, b, c)) {
@@ -140,6 +148,13 @@ impl Mixer {
             applied: self.wrench(&omega),
             clamped,
         }
+    }
+
+    /// `Kf, l Kf, Km`: what [`Mixer::wrench`] multiplies the sums and
+    /// differences of `s_i = ω_i|ω_i|` by (`l Kf` rounded as the product
+    /// `l · Kf` there is).
+    pub(crate) fn forward_coefficients(&self) -> [f64; 3] {
+        [self.kf, self.arm * self.kf, self.km]
     }
 
     /// `1/Kf, 1/(l Kf), 1/(l Kf), 1/Km`: what the inverse map multiplies

@@ -15,7 +15,7 @@ pub mod params;
 pub mod state;
 pub mod trig;
 
-pub use actuator::{Actuator, ActuatorConfig, Demand};
+pub use actuator::{Actuator, ActuatorConfig, Demand, LagFree};
 pub use dynamics::{External, RigidBody};
 pub use linearization::{LinearModel, finite_difference_jacobian, hover_linearization};
 pub use mixer::{Allocation, Mixer};

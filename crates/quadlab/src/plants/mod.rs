@@ -7,12 +7,14 @@
 //! (`flight::fly`).
 
 mod euler;
+mod euler_lanes;
 mod linear;
 mod linear_lanes;
 pub mod quaternion;
 mod quaternion_lanes;
 
 pub use euler::EulerPlant;
+pub use euler_lanes::EulerLanes;
 pub use linear::LinearPlant;
 pub use linear_lanes::LinearLanes;
 pub use quaternion::QuaternionPlant;

@@ -8,11 +8,12 @@
 //! lag), sensor and disturbance realizations, initial state. Each lane
 //! gives exactly the [`SimResult`] the scalar engine gives for that flight,
 //! to the bit: the lane-wise plant and controller use the scalar
-//! operations in the same order (see [`crate::model::lanes`]). Ideal rotors
-//! (no limits, no lag on any lane) are commanded lane-wise too
-//! ([`IdealRotorsLanes`]); what is not lane-wise — the actuator of a batch
-//! with rotor limits or motor lag on some lane (mixer, saturation, motor
-//! lag: one call per lane per control update or per RK4 stage with lag), the sensor, the
+//! operations in the same order (see [`crate::model::lanes`]). Rotors
+//! without motor lag (ideal, or with speed limits) are commanded
+//! lane-wise too ([`RotorsLanes`]; a command beyond a lane's limits is
+//! desaturated by its scalar mixer); what is not lane-wise — the actuator
+//! of a batch with motor lag on some lane (mixer, saturation, lag: one call
+//! per lane per control update and per RK4 stage), the sensor, the
 //! disturbance, the 12-state view (three `atan2` for the quaternion plant,
 //! when the controller or the log needs it), the log — is the scalar code
 //! called lane by lane.
@@ -34,7 +35,7 @@ use super::plant::Plant;
 use super::reference::ReferenceSignal;
 use super::sensor::Sensor;
 use super::status::{Divergence, RunStatus};
-use crate::model::actuator_lanes::IdealRotorsLanes;
+use crate::model::actuator_lanes::RotorsLanes;
 use crate::model::dynamics_lanes::ExternalLanes;
 use crate::model::lanes::{Lanes, lane_of, set_lane};
 use crate::model::state::{INPUT_NAMES, STATE_NAMES};
@@ -46,9 +47,10 @@ use crate::model::{Actuator, Demand, External, Input, StateVec};
 ///
 /// Contract: lane `l` of [`derivative`](Self::derivative) and
 /// [`finish_step`](Self::finish_step) has the bits of the scalar plant's
-/// [`Plant::derivative`] and [`Plant::finish_step`]; the scalar plant has
-/// no [`Plant::check`] of its own (the Euler-angle plant's singularity is
-/// not batched).
+/// [`Plant::derivative`] and [`Plant::finish_step`]; a scalar plant with a
+/// [`Plant::check`] of its own (the Euler-angle plant's singularity) has it
+/// folded into [`within`](Self::within), which the engine follows by the
+/// scalar engine's reasons in the scalar engine's order.
 pub trait LanePlant<const N: usize, const L: usize>: Send + Sync {
     /// The scalar plant of a lane.
     type Lane: Plant<N>;
@@ -85,7 +87,8 @@ pub trait LanePlant<const N: usize, const L: usize>: Send + Sync {
     }
     /// Per lane, whether the 12-state view of `s` is finite and within
     /// `limits` (`|x_i| <= limit_i` for every i), exactly as if the view
-    /// were formed and compared, but without forming it.
+    /// were formed and compared, but without forming it, and passes the
+    /// scalar plant's [`Plant::check`].
     fn within(&self, s: &[Lanes<L>; N], limits: &StateVec) -> [bool; L];
 }
 
@@ -314,10 +317,10 @@ where
     }
     // Perfect sensors hand the controller the view as it is.
     let perfect = lanes.iter().all(|l| l.sensor.is_perfect());
-    // Lanes with ideal rotors hold their output between updates.
+    // Lanes without motor lag hold their output between updates.
     let held: [bool; L] = std::array::from_fn(|l| lanes[l].actuator.held_output().is_some());
     let all_held = held.iter().all(|h| *h);
-    let mut ideal = IdealRotorsLanes::new(std::array::from_fn(|l| &lanes[l].actuator));
+    let mut rotors = RotorsLanes::new(std::array::from_fn(|l| &lanes[l].actuator));
     let (mut u_held, mut om_held) = ([Lanes::splat(0.0); 4], Lanes::splat(0.0));
     let mut measured = [Lanes::splat(0.0); 12];
     let mut ext = ExternalLanes::new(&[External::default(); L]);
@@ -349,7 +352,7 @@ where
                 &measured
             };
             let u = controller.update(t, seen, &r_now, active);
-            if let Some(rotors) = &mut ideal {
+            if let Some(rotors) = &mut rotors {
                 // The lanes with a non-finite output, found lane-wise; only
                 // theirs are searched for the quantity to name.
                 let mut finite = [true; L];
@@ -366,11 +369,12 @@ where
                         active[l] = false;
                     }
                 }
-                let took = rotors.command(&u, active);
+                let done = rotors.command(&u, active);
                 let live = active;
                 for l in (0..L).filter(|&l| live[l]) {
-                    if took[l] {
+                    if done.took[l] {
                         rec[l].updates += 1;
+                        rec[l].saturated += usize::from(done.clamped[l]);
                         continue;
                     }
                     // The scalar actuator names the non-finite quantity.
@@ -382,7 +386,7 @@ where
                 }
                 (u_held, om_held) = rotors.held();
             }
-            let live = if ideal.is_some() { [false; L] } else { active };
+            let live = if rotors.is_some() { [false; L] } else { active };
             for l in (0..L).filter(|&l| live[l]) {
                 let ul = Input::from(lane_of(&u, l));
                 let a = &mut lanes[l].actuator;
@@ -416,7 +420,7 @@ where
             to_log = cfg.log_every;
             let live = active;
             for l in (0..L).filter(|&l| live[l]) {
-                let (ua, omega) = output(&ideal, &lanes[l].actuator, l, t);
+                let (ua, omega) = output(&rotors, &lanes[l].actuator, l, t);
                 if let Some(quantity) = nonfinite_output(&ua, &omega) {
                     rec[l].stop(t, Divergence::NonFinite { quantity });
                     active[l] = false;
@@ -504,12 +508,12 @@ where
         let placeholder = LaneLog::Trajectory(Trajectory::default());
         let mut log = std::mem::replace(&mut lanes[l].log, placeholder);
         if log.last_t().is_none_or(|tl| tl < r.last_t) {
-            let (ua, omega) = output(&ideal, &lanes[l].actuator, l, r.last_t);
+            let (ua, omega) = output(&rotors, &lanes[l].actuator, l, r.last_t);
             if nonfinite_output(&ua, &omega).is_none() {
                 log.push(r.last_t, &r.x, &r.r, &ua, omega);
             }
         }
-        if let Some(rotors) = &ideal {
+        if let Some(rotors) = &rotors {
             r.peak = rotors.peak_rotor_speed(l);
             r.demand = rotors.demand(l);
         }
@@ -548,15 +552,15 @@ fn keep_reference<const L: usize>(
 }
 
 /// Lane `l`'s applied wrench and rotor speeds at `t`: from the lane-wise
-/// `ideal` rotors when the batch has them, else from its actuator.
+/// `rotors` when the batch has them, else from its actuator.
 #[inline(always)]
 fn output<const L: usize>(
-    ideal: &Option<IdealRotorsLanes<L>>,
+    rotors: &Option<RotorsLanes<L>>,
     actuator: &Actuator,
     l: usize,
     t: f64,
 ) -> (Input, [f64; 4]) {
-    match ideal {
+    match rotors {
         Some(rotors) => {
             let (u, w) = rotors.output(l);
             (Input::from(u), w)

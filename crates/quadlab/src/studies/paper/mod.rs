@@ -31,6 +31,7 @@ use crate::controllers::lqr::{
     Gain, LqrDesignResult, LqrOptions, QOrder, design, paper_printed_gain,
 };
 use crate::controllers::{ControllerSpec, DesignContext};
+use crate::flight::batch::Engine;
 use crate::model::{QuadParams, hover_linearization};
 use crate::scenario::presets::PAPER_DT;
 use crate::studies::error::StudyError;
@@ -111,17 +112,18 @@ fn feedback<T>(v: Option<T>) -> Result<T, StudyError> {
     })
 }
 
-/// Flies the whole reproduction and checks every claim.
+/// Flies the whole reproduction on `engine` (every engine gives the same
+/// study) and checks every claim.
 ///
 /// The flights (the matrix and the Euler-angle case 2, one pool of rayon
 /// tasks) run beside the designs, the sampled-data checks and the margins,
 /// so no thread waits at a barrier between them; every part is a
 /// deterministic function of the parameters, so the study is the same
 /// whatever the scheduling.
-pub fn run() -> Result<PaperStudy, StudyError> {
+pub fn run(engine: Engine) -> Result<PaperStudy, StudyError> {
     let params = QuadParams::default();
     let ((runs, euler_case2), analyses) = rayon::join(
-        || rayon::join(fly_all, fly_euler_case2),
+        || rayon::join(|| fly_all(engine), || fly_euler_case2(engine)),
         || analyses(&params),
     );
     let (runs, euler_case2) = (runs?, euler_case2?);

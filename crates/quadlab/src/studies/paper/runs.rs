@@ -5,7 +5,10 @@
 //! ([`crate::flight::twin`]) and once more with the rotor limits
 //! of a real vehicle (rotor speeds in `[ω_min, ω_max]`, ω_max from the
 //! thrust-to-weight ratio); and case 2 on the paper's Euler-angle rigid
-//! body.
+//! body. A run's three flights share their plant, controller, reference
+//! and timing, so they are one batch of the batched engine
+//! ([`crate::flight::batch`]) where it applies, with the scalar engine's
+//! bits.
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -13,11 +16,13 @@ use serde::Serialize;
 use crate::analysis::FlightMetrics;
 use crate::controllers::ControllerSpec;
 use crate::controllers::lqr::{LqrOptions, ReferenceLaw};
-use crate::flight::twin::run_with_twin;
+use crate::flight::batch::{Engine, fly_batch};
+use crate::flight::twin::{sensitivity, twin};
 use crate::flight::{RunError, Sensitivity};
 use crate::plants::PlantKind;
 use crate::scenario::{Scenario, preset};
-use crate::sim::SimResult;
+use crate::sim::batch::LaneLog;
+use crate::sim::{SimResult, Trajectory};
 
 /// A controller variant of the comparison.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -79,16 +84,6 @@ pub struct Flight {
     pub metrics: FlightMetrics,
 }
 
-impl Flight {
-    fn fly(sc: &Scenario) -> Result<Self, RunError> {
-        let result = crate::flight::run(sc)?;
-        Ok(Self {
-            metrics: metrics(sc, &result),
-            result,
-        })
-    }
-}
-
 fn metrics(sc: &Scenario, result: &SimResult) -> FlightMetrics {
     crate::flight::metrics(sc, result)
 }
@@ -146,8 +141,46 @@ pub fn scenario(case: usize, plant: PlantKind, variant: Variant) -> Option<Scena
     Some(s)
 }
 
-/// Flies the whole matrix in parallel (rayon), in report order.
-pub fn fly_all() -> Result<Vec<PaperRun>, RunError> {
+/// Flies `sc` as a run of the matrix on `engine`: the flight, its twin
+/// and the flight with rotor limits, one batch where the engine batches
+/// the plant (else three parallel scalar flights), each logging its full
+/// trajectory.
+fn fly_run(
+    case: usize,
+    plant: PlantKind,
+    variant: Variant,
+    engine: Engine,
+) -> Result<PaperRun, RunError> {
+    let sc = scenario(case, plant, variant).expect("the paper presets exist");
+    let flights = [sc.clone(), twin(&sc), limited(&sc)];
+    let mut log_for = |_| LaneLog::Trajectory(Trajectory::default());
+    let mut flown = fly_batch(&flights, &sc.design_params, engine, &mut log_for)
+        .into_iter()
+        .map(|r| r.map(|run| run.result));
+    let mut next = || {
+        flown
+            .next()
+            .unwrap_or_else(|| unreachable!("three flights"))
+    };
+    let (result, twin, with_limits) = (next()?, next()?, next()?);
+    Ok(PaperRun {
+        case,
+        plant,
+        variant,
+        metrics: metrics(&sc, &result),
+        sensitivity: sensitivity(&result, &twin),
+        with_limits: Flight {
+            metrics: metrics(&flights[2], &with_limits),
+            result: with_limits,
+        },
+        scenario: sc,
+        result,
+    })
+}
+
+/// Flies the whole matrix in parallel (rayon) on `engine`, in report
+/// order.
+pub fn fly_all(engine: Engine) -> Result<Vec<PaperRun>, RunError> {
     let jobs: Vec<(usize, PlantKind, Variant)> = (1..=CASES.len())
         .flat_map(|c| {
             PLANTS
@@ -156,47 +189,15 @@ pub fn fly_all() -> Result<Vec<PaperRun>, RunError> {
         })
         .collect();
     jobs.par_iter()
-        .map(|&(case, plant, variant)| {
-            let sc = scenario(case, plant, variant).expect("the paper presets exist");
-            // The flight and its twin are two rayon tasks, the limited
-            // flight a third, so the 54 flights balance over the threads.
-            let (twin, with_limits) =
-                rayon::join(|| run_with_twin(&sc), || Flight::fly(&limited(&sc)));
-            let (result, sensitivity) = twin?;
-            Ok(PaperRun {
-                case,
-                plant,
-                variant,
-                metrics: metrics(&sc, &result),
-                scenario: sc,
-                result,
-                sensitivity,
-                with_limits: with_limits?,
-            })
-        })
+        .map(|&(case, plant, variant)| fly_run(case, plant, variant, engine))
         .collect()
 }
 
-/// Case 2 on the Euler-angle rigid body (`nonlinear-euler`), every variant.
-pub fn fly_euler_case2() -> Result<Vec<PaperRun>, RunError> {
+/// Case 2 on the Euler-angle rigid body (`nonlinear-euler`), every
+/// variant, on `engine`.
+pub fn fly_euler_case2(engine: Engine) -> Result<Vec<PaperRun>, RunError> {
     VARIANTS
         .par_iter()
-        .map(|&variant| {
-            let sc =
-                scenario(2, PlantKind::NonlinearEuler, variant).expect("the paper presets exist");
-            let (twin, with_limits) =
-                rayon::join(|| run_with_twin(&sc), || Flight::fly(&limited(&sc)));
-            let (result, sensitivity) = twin?;
-            Ok(PaperRun {
-                case: 2,
-                plant: PlantKind::NonlinearEuler,
-                variant,
-                metrics: metrics(&sc, &result),
-                scenario: sc,
-                result,
-                sensitivity,
-                with_limits: with_limits?,
-            })
-        })
+        .map(|&variant| fly_run(2, PlantKind::NonlinearEuler, variant, engine))
         .collect()
 }
