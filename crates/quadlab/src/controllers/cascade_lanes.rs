@@ -10,8 +10,8 @@ use super::pid_lanes::PidLanes;
 use super::registry::{ControlError, DesignContext};
 use crate::model::lanes::Lanes;
 use crate::model::state::idx;
-use crate::model::{StateVec, trig};
-use crate::sim::batch::LaneController;
+use crate::model::trig;
+use crate::sim::batch::{LaneController, LaneReference};
 
 /// `L` copies of a [`PidCascade`] whose loops have no anti-windup.
 #[derive(Debug, Clone)]
@@ -76,7 +76,7 @@ impl<const L: usize> LaneController<L> for CascadeLanes<L> {
         &mut self,
         _t: f64,
         x: &[Lanes<L>; 12],
-        r: &StateVec,
+        r: &LaneReference<L>,
         _active: [bool; L],
     ) -> [Lanes<L>; 4] {
         let psi = x[idx::PSI];
@@ -85,17 +85,17 @@ impl<const L: usize> LaneController<L> for CascadeLanes<L> {
             let (s, c) = trig::sincos_lanes(psi);
             let xb = c * x[idx::X] + s * x[idx::Y];
             let yb = -s * x[idx::X] + c * x[idx::Y];
-            let xb_ref = c * r[idx::X] + s * r[idx::Y];
-            let yb_ref = -s * r[idx::X] + c * r[idx::Y];
+            let xb_ref = c * r.get(idx::X) + s * r.get(idx::Y);
+            let yb_ref = -s * r.get(idx::X) + c * r.get(idx::Y);
             let lim = self.tilt_limit;
             self.theta_des = self.x.update(xb_ref, xb).clamp(-lim, lim);
             self.phi_des = self.y.update(yb_ref, yb).clamp(-lim, lim);
         }
         self.to_outer -= 1;
-        let thrust = self.hover_thrust + self.z.update(Lanes::splat(r[idx::Z]), x[idx::Z]);
+        let thrust = self.hover_thrust + self.z.update(r.get(idx::Z), x[idx::Z]);
         let tau_phi = self.roll.update(self.phi_des, x[idx::PHI]);
         let tau_theta = self.pitch.update(self.theta_des, x[idx::THETA]);
-        let psi_sp = psi + (r[idx::PSI] - psi).map(wrap_angle);
+        let psi_sp = psi + (r.get(idx::PSI) - psi).map(wrap_angle);
         let tau_psi = self.yaw.update(psi_sp, psi);
         [thrust, tau_phi, tau_theta, tau_psi]
     }

@@ -9,9 +9,8 @@
 use super::cascade_lanes::CascadeLanes;
 use super::lqr_lanes::LqrLanes;
 use super::{ControlError, ControllerSpec, DesignContext};
-use crate::model::StateVec;
 use crate::model::lanes::Lanes;
-use crate::sim::batch::{LaneController, PerLane};
+use crate::sim::batch::{LaneController, LaneReference, PerLane};
 
 /// The controller of a batch: one of the lane-wise implementations, or a
 /// scalar controller per lane.
@@ -36,7 +35,7 @@ impl<const L: usize> LaneController<L> for LaneControllers<L> {
         &mut self,
         t: f64,
         measured: &[Lanes<L>; 12],
-        reference: &StateVec,
+        reference: &LaneReference<L>,
         active: [bool; L],
     ) -> [Lanes<L>; 4] {
         match self {

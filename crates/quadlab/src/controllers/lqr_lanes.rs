@@ -6,10 +6,9 @@
 use super::cascade::wrap_angle;
 use super::lqr::{Gain, LqrOptions, ReferenceLaw, design};
 use super::registry::{ControlError, DesignContext};
-use crate::model::StateVec;
 use crate::model::lanes::Lanes;
 use crate::model::state::idx;
-use crate::sim::batch::LaneController;
+use crate::sim::batch::{LaneController, LaneReference};
 
 /// `L` copies of an [`Lqr`](super::lqr::Lqr).
 #[derive(Debug, Clone)]
@@ -53,15 +52,15 @@ impl<const L: usize> LaneController<L> for LqrLanes {
         &mut self,
         _t: f64,
         x: &[Lanes<L>; 12],
-        r: &StateVec,
+        r: &LaneReference<L>,
         _active: [bool; L],
     ) -> [Lanes<L>; 4] {
         let h = [self.hover_thrust, 0.0, 0.0, 0.0];
         match self.law {
             ReferenceLaw::Tracking => {
                 let mut e = *x;
-                for (ei, ri) in e.iter_mut().zip(r.iter()) {
-                    *ei = *ei - *ri;
+                for (i, ei) in e.iter_mut().enumerate() {
+                    *ei = *ei - r.get(i);
                 }
                 e[idx::PSI] = e[idx::PSI].map(wrap_angle);
                 let mut u = self.k_times(&e);
@@ -71,7 +70,8 @@ impl<const L: usize> LaneController<L> for LqrLanes {
                 u
             }
             ReferenceLaw::PaperInjection => {
-                let inj = [r[idx::Z], 0.0, 0.0, r[idx::PSI]];
+                let zero = Lanes::splat(0.0);
+                let inj = [r.get(idx::Z), zero, zero, r.get(idx::PSI)];
                 let mut u = self.k_times(x);
                 for (i, ui) in u.iter_mut().enumerate() {
                     *ui = (h[i] + inj[i]) - *ui;

@@ -3,12 +3,15 @@
 //! has, else the scalar engine flight by flight. Either way each flight's
 //! result is the one [`run_with_design`] gives it, to the bit.
 //!
-//! A batch is one plant kind, timing, reference and controller design (a
-//! sweep's flights of one controller; a paper run's flight, its twin and
-//! its flight with rotor limits); each lane brings its own initial state,
-//! plant parameters, rotors (limits, motor lag), sensor and disturbance
-//! realizations (seeded from its scenario as [`run_with_design`] seeds
-//! them) and the effectiveness mismatch of its drawn `kf`, `km`.
+//! A batch is one plant kind, timing and controller design (a sweep's
+//! flights of one controller; the paper's flights of one controller on one
+//! plant: its cases, their twins and their flights with rotor limits);
+//! each lane brings its own reference, initial state, plant parameters,
+//! rotors (limits, motor lag), sensor and disturbance realizations (seeded
+//! from its scenario as [`run_with_design`] seeds them) and the
+//! effectiveness mismatch of its drawn `kf`, `km`. A flight left alone in
+//! the last batch of its kind flies on the scalar engine (a batch costs
+//! nearly as much with one lane used as with all).
 //! What falls back to the scalar engine: scenarios that differ in more
 //! than that, a linear plant whose lanes have zeros in different places, and
 //! every flight when the CPU has neither AVX2 nor AVX-512 (or is not
@@ -26,7 +29,8 @@ use crate::model::{Actuator, QuadParams, StateVec};
 use crate::plants::{EulerLanes, LinearLanes, PlantKind, QuaternionLanes};
 use crate::scenario::Scenario;
 use crate::sensors::NoisySensor;
-use crate::sim::batch::{Lane, LaneController, LaneLog, LaneRun, simulate_lanes};
+use crate::sim::Setpoints;
+use crate::sim::batch::{Lane, LaneController, LaneLog, LaneReference, LaneRun, simulate_lanes};
 use crate::sim::{ColumnLog, PerfectSensor, Sensor};
 
 /// Which engine flies a batch.
@@ -117,7 +121,6 @@ fn same_batch(a: &Scenario, b: &Scenario) -> bool {
     a.plant == b.plant
         && a.sim == b.sim
         && a.controller == b.controller
-        && a.reference == b.reference
         && a.sensor.is_perfect() == b.sensor.is_perfect()
 }
 
@@ -155,7 +158,7 @@ impl<const L: usize> LaneController<L> for Mismatch<'_, L> {
         &mut self,
         t: f64,
         measured: &[Lanes<L>; 12],
-        reference: &StateVec,
+        reference: &LaneReference<L>,
         active: [bool; L],
     ) -> [Lanes<L>; 4] {
         let mut u = self.inner.update(t, measured, reference, active);
@@ -199,11 +202,13 @@ pub fn fly_batch(
             None => classes.push(vec![i]),
         }
     }
-    let mut units: Vec<(Vec<usize>, Vec<LaneLog>)> = classes
-        .iter()
-        .flat_map(|c| c.chunks(lanes))
-        .map(|chunk| (chunk.to_vec(), chunk.iter().map(|&i| log_for(i)).collect()))
-        .collect();
+    let mut units: Vec<(Vec<usize>, Vec<LaneLog>)> = Vec::new();
+    for chunk in classes.iter().flat_map(|c| c.chunks(lanes)) {
+        match chunk {
+            [i] => alone.push(*i),
+            _ => units.push((chunk.to_vec(), chunk.iter().map(|&i| log_for(i)).collect())),
+        }
+    }
     units.extend(alone.into_iter().map(|i| (vec![i], Vec::new())));
     let flown: Vec<Vec<(usize, Result<LaneRun, RunError>)>> = units
         .into_par_iter()
@@ -356,18 +361,26 @@ fn fly_group<const L: usize>(
         }
     });
     let params: [QuadParams; L] = std::array::from_fn(|l| lane_of(l).params);
+    // Lanes with the first lane's reference pass that one object, so the
+    // engine evaluates it once for all of them.
+    let references: [&Setpoints; L] = std::array::from_fn(|l| {
+        let r = &lane_of(l).reference;
+        if *r == first.reference {
+            &first.reference
+        } else {
+            r
+        }
+    });
     let flown = match first.plant {
         PlantKind::Nonlinear => simulate_lanes(
             &QuaternionLanes::new(&params),
             &mut controller,
-            &first.reference,
+            references,
             lanes,
             &first.sim,
         ),
         PlantKind::Linear => match LinearLanes::new(&params) {
-            Some(plant) => {
-                simulate_lanes(&plant, &mut controller, &first.reference, lanes, &first.sim)
-            }
+            Some(plant) => simulate_lanes(&plant, &mut controller, references, lanes, &first.sim),
             None => return None,
         },
         PlantKind::NonlinearEuler => {
@@ -375,7 +388,7 @@ fn fly_group<const L: usize>(
             simulate_lanes(
                 &EulerLanes::new(&params, max_pitch),
                 &mut controller,
-                &first.reference,
+                references,
                 lanes,
                 &first.sim,
             )
@@ -397,14 +410,15 @@ mod tests {
     use crate::scenario::preset;
     use crate::sim::Trajectory;
 
-    /// A paper run's three flights — the flight, its twin from an offset
-    /// start and the flight with rotor limits — in one batch: lanes that
-    /// differ in initial state and in rotor limits (the limited lane
-    /// desaturating many of its commands) each give the scalar engine's
-    /// result to the bit, on every engine this CPU has; on the Euler-angle
-    /// plant too, where the LQR's flights stop at the pitch singularity.
+    /// The paper's flights of one controller on one plant in batches: its
+    /// three cases (each its own reference and start), each with its twin
+    /// from an offset start and its flight with rotor limits (the limited
+    /// lanes desaturating many of their commands). Each gives the scalar
+    /// engine's result to the bit, on every engine this CPU has, with the
+    /// lanes of a batch from different cases; on the Euler-angle plant
+    /// too, where case 2's LQR flights stop at the pitch singularity.
     #[test]
-    fn a_batch_of_different_starts_and_rotor_limits_is_each_flight_alone() {
+    fn a_batch_of_different_cases_starts_and_rotor_limits_is_each_flight_alone() {
         let (mut clamped, mut singular) = (0, 0);
         for plant in [
             PlantKind::Nonlinear,
@@ -412,30 +426,36 @@ mod tests {
             PlantKind::NonlinearEuler,
         ] {
             for controller in ["pid", "lqr"] {
-                let mut s = preset("paper-case2").unwrap_or_else(|| unreachable!());
-                s.plant = plant;
-                s.controller = ControllerSpec::by_name(controller).unwrap();
-                // The paper's 20 µs step, the first 0.4 s.
-                s.sim.duration = 0.4;
-                s.sim.log_every = 7;
-                let mut limited = s.clone();
-                limited.actuator.limits = true;
-                let flights = [s.clone(), twin(&s), limited];
+                let mut flights = Vec::new();
+                for case in ["paper-case1", "paper-case2", "paper-case3"] {
+                    let mut s = preset(case).unwrap_or_else(|| unreachable!());
+                    s.plant = plant;
+                    s.controller = ControllerSpec::by_name(controller).unwrap();
+                    // The paper's 20 µs step, the first 0.4 s.
+                    s.sim.duration = 0.4;
+                    s.sim.log_every = 7;
+                    let mut limited = s.clone();
+                    limited.actuator.limits = true;
+                    flights.extend([s.clone(), twin(&s), limited]);
+                }
                 let alone: Vec<String> = flights
                     .iter()
                     .map(|f| format!("{:?}", run(f).unwrap()))
                     .collect();
-                clamped += run(&flights[2]).unwrap().saturated_updates;
+                for f in flights.iter().skip(2).step_by(3) {
+                    clamped += run(f).unwrap().saturated_updates;
+                }
                 singular += alone
                     .iter()
                     .filter(|a| a.contains("PitchSingularity"))
                     .count();
+                let nominal = flights[0].design_params;
                 for engine in [Engine::Avx2, Engine::Avx512]
                     .into_iter()
                     .filter(|e| e.available())
                 {
                     let mut log_for = |_| LaneLog::Trajectory(Trajectory::default());
-                    let batch = fly_batch(&flights, &s.design_params, engine, &mut log_for);
+                    let batch = fly_batch(&flights, &nominal, engine, &mut log_for);
                     for (i, (b, a)) in batch.into_iter().zip(&alone).enumerate() {
                         let b = b.unwrap();
                         assert!(b.columns.is_none());

@@ -3,8 +3,8 @@
 //! stages of all `L` plants run as vector instructions.
 //!
 //! It is [`super::engine`]'s loop, step for step, for flights that share
-//! their timing, reference and controller design and differ in anything
-//! else a lane carries: plant parameters, actuator (rotor limits, motor
+//! their timing and controller design and differ in anything else a lane
+//! carries: reference, plant parameters, actuator (rotor limits, motor
 //! lag), sensor and disturbance realizations, initial state. Each lane
 //! gives exactly the [`SimResult`] the scalar engine gives for that flight,
 //! to the bit: the lane-wise plant and controller use the scalar
@@ -37,7 +37,7 @@ use super::sensor::Sensor;
 use super::status::{Divergence, RunStatus};
 use crate::model::actuator_lanes::RotorsLanes;
 use crate::model::dynamics_lanes::ExternalLanes;
-use crate::model::lanes::{Lanes, lane_of, set_lane};
+use crate::model::lanes::{Lanes, array_of, lane_of, set_lane};
 use crate::model::state::{INPUT_NAMES, STATE_NAMES};
 use crate::model::{Actuator, Demand, External, Input, StateVec};
 
@@ -95,16 +95,47 @@ pub trait LanePlant<const N: usize, const L: usize>: Send + Sync {
 /// A controller updated lane-wise: `L` copies of one design, each with its
 /// own internal state, all updated at the same time.
 pub trait LaneController<const L: usize>: Send {
-    /// The wrench of each lane for its measured state; every lane tracks
-    /// the same `reference`. Lanes not `active` have stopped: their output
+    /// The wrench of each lane for its measured state; lane `l` tracks lane
+    /// `l` of `reference`. Lanes not `active` have stopped: their output
     /// is not used (a controller may skip them).
     fn update(
         &mut self,
         t: f64,
         measured: &[Lanes<L>; 12],
-        reference: &StateVec,
+        reference: &LaneReference<L>,
         active: [bool; L],
     ) -> [Lanes<L>; 4];
+}
+
+/// The references of a batch's lanes at a control update, as a
+/// [`LaneController`] reads them: one state for all lanes when they share
+/// it (a sweep's flights; read as a broadcast, entry by entry, as needed),
+/// else each lane's.
+#[derive(Debug, Clone)]
+pub struct LaneReference<const L: usize> {
+    shared: bool,
+    /// Each lane's reference (only the first's when shared).
+    now: [StateVec; L],
+    /// The same lane-wise (not used when shared).
+    lanes: [Lanes<L>; 12],
+}
+
+impl<const L: usize> LaneReference<L> {
+    /// Entry `i` of every lane's reference.
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> Lanes<L> {
+        if self.shared {
+            Lanes::splat(self.now[0][i])
+        } else {
+            self.lanes[i]
+        }
+    }
+
+    /// Lane `l`'s reference.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> &StateVec {
+        &self.now[if self.shared { 0 } else { l }]
+    }
 }
 
 /// Any scalar [`Controller`] in a batch: one instance per lane, each
@@ -117,14 +148,15 @@ impl<const L: usize> LaneController<L> for PerLane<L> {
         &mut self,
         t: f64,
         measured: &[Lanes<L>; 12],
-        reference: &StateVec,
+        reference: &LaneReference<L>,
         active: [bool; L],
     ) -> [Lanes<L>; 4] {
         let mut u = [Lanes::splat(0.0); 4];
         for (l, c) in self.0.iter_mut().enumerate() {
             if active[l] {
                 let x = StateVec::from(lane_of(measured, l));
-                set_lane(&mut u, l, c.update(t, &x, reference).as_slice());
+                let r = reference.lane(l);
+                set_lane(&mut u, l, c.update(t, &x, r).as_slice());
             }
         }
         u
@@ -247,7 +279,8 @@ impl Record {
 }
 
 /// Flies `L` flights of `plant` in lockstep under `controller`, each lane
-/// with its own [`Lane`] parts, all tracking `reference` with timing `cfg`.
+/// with its own [`Lane`] parts, lane `l` tracking `references[l]` (lanes
+/// that pass the same object evaluate it once), with timing `cfg`.
 /// Returns each lane's result, the same as [`super::Simulation::run`] of
 /// that flight alone (with its log as the lane asked for it).
 ///
@@ -261,7 +294,7 @@ impl Record {
 pub fn simulate_lanes<const N: usize, const L: usize, P, C, R, S, D>(
     plant: &P,
     controller: &mut C,
-    reference: &R,
+    references: [&R; L],
     lanes: [Lane<S, D>; L],
     cfg: &SimConfig,
 ) -> Result<[LaneRun; L], SimError>
@@ -283,7 +316,8 @@ where
     for (l, lane) in lanes.iter().enumerate() {
         set_lane(&mut s, l, plant.lane(l).embed(&lane.x0).as_slice());
     }
-    let r0 = reference.at(0.0);
+    let mut refs = References::new(references);
+    refs.at(0.0);
     let mut rec: [Record; L] = std::array::from_fn(|l| {
         let x0 = lanes[l].x0;
         let status = match (0..12).find(|&i| !x0[i].is_finite()) {
@@ -299,7 +333,7 @@ where
             status,
             x: x0,
             stale: false,
-            r: r0,
+            r: *refs.of(l),
             updates: 0,
             saturated: 0,
             peak: 0.0,
@@ -327,10 +361,9 @@ where
     let calm = lanes.iter().all(|l| l.disturbance.is_none());
     let (mut to_update, mut to_log) = (0usize, 0usize);
     let limits = cfg.bounds.limits();
-    // The reference of the last control update, the same for every lane:
-    // a lane's record takes it when the lane stops (and at the end), not
-    // at every update.
-    let mut r_now = r0;
+    // `refs` holds the references of the last control update: a lane's
+    // record takes its own when the lane stops (and at the end), not at
+    // every update.
     let mut was_active = active;
     let mut k = 0usize;
     while k < steps && active.iter().any(|a| *a) {
@@ -341,7 +374,7 @@ where
         }
         if to_update == 0 {
             to_update = ratio;
-            r_now = reference.at(t);
+            refs.at(t);
             let seen = if perfect {
                 &view
             } else {
@@ -351,7 +384,7 @@ where
                 }
                 &measured
             };
-            let u = controller.update(t, seen, &r_now, active);
+            let u = controller.update(t, seen, &refs.now, active);
             if let Some(rotors) = &mut rotors {
                 // The lanes with a non-finite output, found lane-wise; only
                 // theirs are searched for the quantity to name.
@@ -426,7 +459,7 @@ where
                     active[l] = false;
                     continue;
                 }
-                lanes[l].log.push_lane(t, &view, l, &r_now, &ua, omega);
+                lanes[l].log.push_lane(t, &view, l, refs.of(l), &ua, omega);
             }
         }
         to_log -= 1;
@@ -493,13 +526,13 @@ where
             }
         }
         if active != was_active {
-            keep_reference(&mut rec, was_active, active, &r_now);
+            keep_reference(&mut rec, was_active, active, &refs);
         }
         k += 1;
     }
     // The lanes active when the loop ended, and those that stopped in its
     // last step.
-    keep_reference(&mut rec, was_active, [false; L], &r_now);
+    keep_reference(&mut rec, was_active, [false; L], &refs);
     Ok(std::array::from_fn(|l| {
         let r = &mut rec[l];
         if r.stale {
@@ -535,19 +568,61 @@ where
     }))
 }
 
-/// The lanes active before (`was`) and not now (`now`) record `r` as the
-/// reference of their last control update.
+/// The lanes active before (`was`) and not now (`now`) record their
+/// reference of the last control update.
 #[inline(always)]
-fn keep_reference<const L: usize>(
+fn keep_reference<R: ReferenceSignal + ?Sized, const L: usize>(
     rec: &mut [Record; L],
     was: [bool; L],
     now: [bool; L],
-    r: &StateVec,
+    refs: &References<'_, R, L>,
 ) {
     for (l, rl) in rec.iter_mut().enumerate() {
         if was[l] && !now[l] {
-            rl.r = *r;
+            rl.r = *refs.of(l);
         }
+    }
+}
+
+/// The reference signal of every lane and their values at the last
+/// control update, evaluated once when all lanes pass the same signal (a
+/// sweep's flights).
+struct References<'a, R: ?Sized, const L: usize> {
+    signals: [&'a R; L],
+    now: LaneReference<L>,
+}
+
+impl<'a, R: ReferenceSignal + ?Sized, const L: usize> References<'a, R, L> {
+    fn new(signals: [&'a R; L]) -> Self {
+        Self {
+            now: LaneReference {
+                shared: signals.iter().all(|r| std::ptr::eq(*r, signals[0])),
+                now: [StateVec::zeros(); L],
+                lanes: [Lanes::splat(0.0); 12],
+            },
+            signals,
+        }
+    }
+
+    /// Evaluates every lane's reference at `t`.
+    #[inline(always)]
+    fn at(&mut self, t: f64) {
+        let now = &mut self.now;
+        if now.shared {
+            now.now[0] = self.signals[0].at(t);
+        } else {
+            for (n, r) in now.now.iter_mut().zip(self.signals) {
+                *n = r.at(t);
+            }
+            let each = &now.now;
+            now.lanes = array_of(|i| Lanes::from_fn(|l| each[l][i]));
+        }
+    }
+
+    /// Lane `l`'s reference.
+    #[inline(always)]
+    fn of(&self, l: usize) -> &StateVec {
+        self.now.lane(l)
     }
 }
 

@@ -5,12 +5,11 @@
 //! ([`crate::flight::twin`]) and once more with the rotor limits
 //! of a real vehicle (rotor speeds in `[ω_min, ω_max]`, ω_max from the
 //! thrust-to-weight ratio); and case 2 on the paper's Euler-angle rigid
-//! body. A run's three flights share their plant, controller, reference
-//! and timing, so they are one batch of the batched engine
+//! body. The flights of one controller on one plant share their plant,
+//! controller and timing, so they fill the lanes of the batched engine
 //! ([`crate::flight::batch`]) where it applies, with the scalar engine's
 //! bits.
 
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::FlightMetrics;
@@ -19,6 +18,7 @@ use crate::controllers::lqr::{LqrOptions, ReferenceLaw};
 use crate::flight::batch::{Engine, fly_batch};
 use crate::flight::twin::{sensitivity, twin};
 use crate::flight::{RunError, Sensitivity};
+use crate::model::QuadParams;
 use crate::plants::PlantKind;
 use crate::scenario::{Scenario, preset};
 use crate::sim::batch::LaneLog;
@@ -141,44 +141,59 @@ pub fn scenario(case: usize, plant: PlantKind, variant: Variant) -> Option<Scena
     Some(s)
 }
 
-/// Flies `sc` as a run of the matrix on `engine`: the flight, its twin
-/// and the flight with rotor limits, one batch where the engine batches
-/// the plant (else three parallel scalar flights), each logging its full
-/// trajectory.
-fn fly_run(
-    case: usize,
-    plant: PlantKind,
-    variant: Variant,
+/// Flies the runs `jobs` on `engine`, in their order: each run's flight,
+/// its twin and its flight with rotor limits, all of them in one call of
+/// [`fly_batch`] (so the flights of one controller on one plant fill the
+/// engine's lanes whatever their case, and the batches run in parallel),
+/// each logging its full trajectory.
+fn fly_runs(
+    jobs: &[(usize, PlantKind, Variant)],
     engine: Engine,
-) -> Result<PaperRun, RunError> {
-    let sc = scenario(case, plant, variant).expect("the paper presets exist");
-    let flights = [sc.clone(), twin(&sc), limited(&sc)];
+) -> Result<Vec<PaperRun>, RunError> {
+    let runs: Vec<Scenario> = jobs
+        .iter()
+        .map(|&(case, plant, variant)| {
+            scenario(case, plant, variant).expect("the paper presets exist")
+        })
+        .collect();
+    let flights: Vec<Scenario> = runs
+        .iter()
+        .flat_map(|sc| [sc.clone(), twin(sc), limited(sc)])
+        .collect();
+    // Every paper preset's controller is designed on Table I.
+    let nominal = QuadParams::default();
+    debug_assert!(flights.iter().all(|f| f.design_params == nominal));
     let mut log_for = |_| LaneLog::Trajectory(Trajectory::default());
-    let mut flown = fly_batch(&flights, &sc.design_params, engine, &mut log_for)
+    let mut flown = fly_batch(&flights, &nominal, engine, &mut log_for)
         .into_iter()
         .map(|r| r.map(|run| run.result));
     let mut next = || {
         flown
             .next()
-            .unwrap_or_else(|| unreachable!("three flights"))
+            .unwrap_or_else(|| unreachable!("three flights a run"))
     };
-    let (result, twin, with_limits) = (next()?, next()?, next()?);
-    Ok(PaperRun {
-        case,
-        plant,
-        variant,
-        metrics: metrics(&sc, &result),
-        sensitivity: sensitivity(&result, &twin),
-        with_limits: Flight {
-            metrics: metrics(&flights[2], &with_limits),
-            result: with_limits,
-        },
-        scenario: sc,
-        result,
-    })
+    jobs.iter()
+        .zip(runs)
+        .map(|(&(case, plant, variant), sc)| {
+            let (result, twin, with_limits) = (next()?, next()?, next()?);
+            Ok(PaperRun {
+                case,
+                plant,
+                variant,
+                metrics: metrics(&sc, &result),
+                sensitivity: sensitivity(&result, &twin),
+                with_limits: Flight {
+                    metrics: metrics(&limited(&sc), &with_limits),
+                    result: with_limits,
+                },
+                scenario: sc,
+                result,
+            })
+        })
+        .collect()
 }
 
-/// Flies the whole matrix in parallel (rayon) on `engine`, in report
+/// Flies the whole matrix on `engine` (batches in parallel), in report
 /// order.
 pub fn fly_all(engine: Engine) -> Result<Vec<PaperRun>, RunError> {
     let jobs: Vec<(usize, PlantKind, Variant)> = (1..=CASES.len())
@@ -188,16 +203,12 @@ pub fn fly_all(engine: Engine) -> Result<Vec<PaperRun>, RunError> {
                 .flat_map(move |p| VARIANTS.iter().map(move |v| (c, *p, *v)))
         })
         .collect();
-    jobs.par_iter()
-        .map(|&(case, plant, variant)| fly_run(case, plant, variant, engine))
-        .collect()
+    fly_runs(&jobs, engine)
 }
 
 /// Case 2 on the Euler-angle rigid body (`nonlinear-euler`), every
 /// variant, on `engine`.
 pub fn fly_euler_case2(engine: Engine) -> Result<Vec<PaperRun>, RunError> {
-    VARIANTS
-        .par_iter()
-        .map(|&variant| fly_run(2, PlantKind::NonlinearEuler, variant, engine))
-        .collect()
+    let jobs = VARIANTS.map(|v| (2, PlantKind::NonlinearEuler, v));
+    fly_runs(&jobs, engine)
 }
