@@ -8,6 +8,8 @@
 
 mod euler;
 mod euler_lanes;
+#[cfg(test)]
+mod lane_cases;
 mod linear;
 mod linear_lanes;
 pub mod quaternion;

@@ -160,37 +160,26 @@ impl<const L: usize> LanePlant<13, L> for QuaternionLanes<L> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Input;
     use crate::model::lanes::{lane_of, set_lane};
-    use crate::model::{External, Input};
+    use crate::plants::lane_cases::{four_airframes, varied_input, varied_state};
     use crate::sim::Plant;
-    use nalgebra::Vector3;
 
     #[test]
     fn each_lane_is_its_scalar_plant_to_the_bit() {
-        let params: [QuadParams; 4] = std::array::from_fn(|l| QuadParams {
-            mass: 0.45 + 0.05 * l as f64,
-            drag: [0.2, 0.1 * l as f64, 0.3],
-            ..Default::default()
-        });
+        let (params, ext) = four_airframes();
         let lanes = QuaternionLanes::new(&params);
-        let ext: [External; 4] = std::array::from_fn(|l| External {
-            force: Vector3::new(0.1, 0.2 * l as f64, -0.1),
-            torque: Vector3::new(1e-3 * l as f64, 0.0, -1e-4),
-            wind: Vector3::new(2.0, -1.0, 0.1 * l as f64),
-        });
         let el = ExternalLanes::new(&ext);
         for k in 0..200 {
             let mut s = [Lanes::splat(0.0); 13];
             let mut u = [Lanes::splat(0.0); 4];
             let mut om = Lanes::splat(0.0);
-            let xs: [StateVec; 4] = std::array::from_fn(|l| {
-                StateVec::from_fn(|i, _| (((k * 4 + l) * 12 + i) as f64 * 0.618).sin() * 1.3)
-            });
-            for (l, x) in xs.iter().enumerate() {
-                set_lane(&mut s, l, lanes.lane(l).embed(x).as_slice());
-                let ul = Input::new(9.0 + l as f64, 0.01, -0.02 * k as f64, 0.003);
+            for l in 0..4 {
+                let x = varied_state(k, l);
+                set_lane(&mut s, l, lanes.lane(l).embed(&x).as_slice());
+                let (ul, o) = varied_input(k, l);
                 set_lane(&mut u, l, ul.as_slice());
-                om.0[l] = 30.0 * l as f64 - 10.0;
+                om.0[l] = o;
             }
             let d = lanes.derivative(&s, &u, om, &el);
             let f = lanes.finish_step(std::array::from_fn(|i| s[i] + d[i] * 0.3));
