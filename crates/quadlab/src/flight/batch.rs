@@ -202,17 +202,20 @@ pub fn fly_batch(
             None => classes.push(vec![i]),
         }
     }
-    let mut units: Vec<(Vec<usize>, Vec<LaneLog>)> = Vec::new();
+    let mut units: Vec<Unit> = Vec::new();
     for chunk in classes.iter().flat_map(|c| c.chunks(lanes)) {
         match chunk {
             [i] => alone.push(*i),
-            _ => units.push((chunk.to_vec(), chunk.iter().map(|&i| log_for(i)).collect())),
+            _ => units.push(Unit::Batch(
+                chunk.to_vec(),
+                chunk.iter().map(|&i| log_for(i)).collect(),
+            )),
         }
     }
-    units.extend(alone.into_iter().map(|i| (vec![i], Vec::new())));
+    units.extend(alone.into_iter().map(Unit::Alone));
     let flown: Vec<Vec<(usize, Result<LaneRun, RunError>)>> = units
         .into_par_iter()
-        .map(|(chunk, logs)| fly_unit(scenarios, nominal, engine, &chunk, logs))
+        .map(|unit| fly_unit(scenarios, nominal, engine, unit))
         .collect();
     let mut out: Vec<Option<Result<LaneRun, RunError>>> = std::iter::repeat_with(|| None)
         .take(scenarios.len())
@@ -225,15 +228,22 @@ pub fn fly_batch(
         .collect()
 }
 
-/// The flights `chunk` of `scenarios`: one batch when they have `logs`
-/// (the scalar engine after all if the batch does not apply), else the
-/// one flight alone on the scalar engine.
+/// A task of [`fly_batch`]: flights of `scenarios` by index.
+enum Unit {
+    /// One flight on the scalar engine.
+    Alone(usize),
+    /// A batch of compatible flights, each with the log it fills.
+    Batch(Vec<usize>, Vec<LaneLog>),
+}
+
+/// The flights of `unit`, each with its index: a batch on `engine` (the
+/// scalar engine after all if the batch does not apply), or the one flight
+/// alone on the scalar engine.
 fn fly_unit(
     scenarios: &[Scenario],
     nominal: &QuadParams,
     engine: Engine,
-    chunk: &[usize],
-    logs: Vec<LaneLog>,
+    unit: Unit,
 ) -> Vec<(usize, Result<LaneRun, RunError>)> {
     let scalar = |i: usize| {
         let run = run_with_design(&scenarios[i], nominal).map(|result| LaneRun {
@@ -242,16 +252,13 @@ fn fly_unit(
         });
         (i, run)
     };
-    if logs.is_empty() {
-        return chunk.iter().map(|&i| scalar(i)).collect();
-    }
+    let (chunk, logs) = match unit {
+        Unit::Alone(i) => return vec![scalar(i)],
+        Unit::Batch(chunk, logs) => (chunk, logs),
+    };
     let group: Vec<&Scenario> = chunk.iter().map(|&i| &scenarios[i]).collect();
     match fly_lanes(engine, &group, nominal, logs) {
-        Some(Ok(results)) => chunk
-            .iter()
-            .copied()
-            .zip(results.into_iter().map(Ok))
-            .collect(),
+        Some(Ok(results)) => chunk.into_iter().zip(results.into_iter().map(Ok)).collect(),
         Some(Err(e)) => chunk.iter().map(|&i| (i, Err(e.clone()))).collect(),
         None => chunk.iter().map(|&i| scalar(i)).collect(),
     }

@@ -24,7 +24,7 @@
 
 use super::actuator::{Actuator, Demand};
 use super::lanes::{Lanes, array_of, lane_of, set_lane};
-use super::mixer::{FIT_TOLERANCE, Mixer, squares};
+use super::mixer::{FIT_TOLERANCE, Mixer, squares, wrench_of};
 use super::state::Input;
 
 /// The rotors of `L` lanes without motor lag: their current command and
@@ -164,22 +164,9 @@ impl<const L: usize> RotorsLanes<L> {
                 *f &= si.0[l] >= lo_fit.0[l] && si.0[l] <= hi_fit.0[l];
             }
         }
-        // `f64::clamp` lane by lane, each lane with its own bounds.
-        let clamp = |x: Lanes<L>| {
-            Lanes::from_fn(|l| {
-                let v = if x.0[l] < lo.0[l] { lo.0[l] } else { x.0[l] };
-                if v > hi.0[l] { hi.0[l] } else { v }
-            })
-        };
-        let w: [Lanes<L>; 4] = array_of(|i| clamp(s[i]).sqrt());
-        let sq: [Lanes<L>; 4] = array_of(|i| w[i] * w[i].abs());
+        let w: [Lanes<L>; 4] = array_of(|i| s[i].clamp_each(lo, hi).sqrt());
         let [kf, arm_kf, km] = self.fwd;
-        let wrench = [
-            kf * (sq[0] + sq[1] + sq[2] + sq[3]),
-            arm_kf * (sq[3] - sq[1]),
-            arm_kf * (sq[0] - sq[2]),
-            km * (sq[0] - sq[1] + sq[2] - sq[3]),
-        ];
+        let wrench = wrench_of(kf, arm_kf, km, array_of(|i| w[i] * w[i].abs()));
         for i in 0..4 {
             omega[i] = Lanes::select(self.limited, w[i], omega[i]);
             applied[i] = Lanes::select(self.limited, wrench[i], applied[i]);

@@ -17,6 +17,7 @@
 
 use nalgebra::Vector3;
 
+use super::lanes::Real;
 use super::params::QuadParams;
 use super::state::{Input, StateVec, idx, input};
 use super::trig;
@@ -130,14 +131,9 @@ impl RigidBody {
         let (sphi, cphi) = trig::sincos(x[idx::PHI]);
         let (sth, cth) = trig::sincos(x[idx::THETA]);
         let (spsi, cpsi) = trig::sincos(x[idx::PSI]);
-        let sec_th = 1.0 / cth;
-        let tth = sth * sec_th;
         let (pr, qr, rr) = (x[idx::P], x[idx::Q], x[idx::R]);
-        let re3 = [
-            cphi * sth * cpsi + sphi * spsi,
-            cphi * sth * spsi - sphi * cpsi,
-            cphi * cth,
-        ];
+        let (re3, angle_rates) =
+            euler_kinematics([sphi, sth, spsi], [cphi, cth, cpsi], [pr, qr, rr]);
         let a = self.linear_acceleration(
             re3,
             [x[idx::VX], x[idx::VY], x[idx::VZ]],
@@ -150,9 +146,9 @@ impl RigidBody {
             x[idx::VX],
             x[idx::VY],
             x[idx::VZ],
-            pr + sphi * tth * qr + cphi * tth * rr,
-            cphi * qr - sphi * rr,
-            (sphi * qr + cphi * rr) * sec_th,
+            angle_rates[0],
+            angle_rates[1],
+            angle_rates[2],
             a[0],
             a[1],
             a[2],
@@ -161,6 +157,33 @@ impl RigidBody {
             w[2],
         ])
     }
+}
+
+/// The Euler-angle kinematics of [`RigidBody::derivative`]: the body z
+/// axis in inertial axes `R e3` and the angle rates `(φ̇, θ̇, ψ̇)` from the
+/// sines and cosines of `(φ, θ, ψ)` and the body rates `(p, q, r)` (the
+/// module's equations, `1/cθ` taken once). Written once for one airframe
+/// (`f64`) and for every lane of a batch (`Lanes`, the same operations lane
+/// by lane: `plants::EulerLanes`).
+#[inline(always)]
+pub(crate) fn euler_kinematics<T: Real>(
+    [sphi, sth, spsi]: [T; 3],
+    [cphi, cth, cpsi]: [T; 3],
+    [pr, qr, rr]: [T; 3],
+) -> ([T; 3], [T; 3]) {
+    let sec_th = T::from(1.0) / cth;
+    let tth = sth * sec_th;
+    let re3 = [
+        cphi * sth * cpsi + sphi * spsi,
+        cphi * sth * spsi - sphi * cpsi,
+        cphi * cth,
+    ];
+    let rates = [
+        pr + sphi * tth * qr + cphi * tth * rr,
+        cphi * qr - sphi * rr,
+        (sphi * qr + cphi * rr) * sec_th,
+    ];
+    (re3, rates)
 }
 
 #[cfg(test)]

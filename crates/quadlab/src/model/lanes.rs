@@ -89,6 +89,21 @@ impl<const L: usize> Lanes<L> {
         self.map(|v| v.clamp(lo, hi))
     }
 
+    /// `f64::clamp` of each lane to its own `[lo, hi]` (`lo ≤ hi`, neither
+    /// NaN): the same two comparisons, without `clamp`'s check of the
+    /// bounds, which would leave a panic branch in the vector loop.
+    #[inline(always)]
+    pub fn clamp_each(self, lo: Self, hi: Self) -> Self {
+        Self::from_fn(|l| {
+            let v = if self.0[l] < lo.0[l] {
+                lo.0[l]
+            } else {
+                self.0[l]
+            };
+            if v > hi.0[l] { hi.0[l] } else { v }
+        })
+    }
+
     /// Whether each lane is finite (neither infinite nor NaN).
     #[inline(always)]
     pub fn is_finite(self) -> [bool; L] {
@@ -116,6 +131,17 @@ impl<const L: usize> Lanes<L> {
         Self::from_fn(|l| if mask[l] { a.0[l] } else { b.0[l] })
     }
 }
+
+/// The arithmetic code written once for one flight and for a batch needs:
+/// `f64` itself, or [`Lanes`] of it (the same IEEE operation lane by lane),
+/// e.g. libm's sine and cosine kernels (`model::trig`) and the Euler-angle
+/// kinematics (`model::dynamics`).
+pub(crate) trait Real:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + From<f64>
+{
+}
+impl Real for f64 {}
+impl<const L: usize> Real for Lanes<L> {}
 
 impl<const L: usize> From<f64> for Lanes<L> {
     #[inline(always)]

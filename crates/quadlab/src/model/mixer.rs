@@ -16,7 +16,7 @@
 //! finally each rotor is clamped. Thrust and attitude come before yaw, like PX4's allocator; unlike
 //! PX4's airmode, thrust is kept over roll/pitch authority.
 
-use std::ops::{Add, Div, Mul};
+use std::ops::{Add, Div, Mul, Sub};
 
 use super::params::QuadParams;
 use super::state::Input;
@@ -81,13 +81,8 @@ impl Mixer {
 
     /// The wrench produced by rotor speeds `omega`.
     pub fn wrench(&self, omega: &[f64; 4]) -> Input {
-        let s = omega.map(|w| w * w.abs());
-        Input::new(
-            self.kf * (s[0] + s[1] + s[2] + s[3]),
-            self.arm * self.kf * (s[3] - s[1]),
-            self.arm * self.kf * (s[0] - s[2]),
-            self.km * (s[0] - s[1] + s[2] - s[3]),
-        )
+        let [kf, arm_kf, km] = self.forward_coefficients();
+        Input::from(wrench_of(kf, arm_kf, km, omega.map(|w| w * w.abs())))
     }
 
     /// Allocates `u` to the rotors. With `limits = Some((ω_min, ω_max))` the
@@ -151,8 +146,7 @@ impl Mixer {
     }
 
     /// `Kf, l Kf, Km`: what [`Mixer::wrench`] multiplies the sums and
-    /// differences of `s_i = ω_i|ω_i|` by (`l Kf` rounded as the product
-    /// `l · Kf` there is).
+    /// differences of `s_i = ω_i|ω_i|` by ([`wrench_of`]).
     pub(crate) fn forward_coefficients(&self) -> [f64; 3] {
         [self.kf, self.arm * self.kf, self.km]
     }
@@ -184,6 +178,23 @@ where
     // no `array::map`, which the inliner once left as calls (see
     // `plants::quaternion`).
     [si(COEF[0]), si(COEF[1]), si(COEF[2]), si(COEF[3])]
+}
+
+/// The forward map from `s_i = ω_i|ω_i|` with coefficients `Kf`, `l Kf`,
+/// `Km` ([`Mixer::forward_coefficients`]), of one flight (`f64`) or of
+/// every lane of a batch (`Lanes`, the same operations lane by lane:
+/// `model::actuator_lanes`).
+#[inline(always)]
+pub(crate) fn wrench_of<T>(kf: T, arm_kf: T, km: T, s: [T; 4]) -> [T; 4]
+where
+    T: Copy + Add<Output = T> + Sub<Output = T> + Mul<Output = T>,
+{
+    [
+        kf * (s[0] + s[1] + s[2] + s[3]),
+        arm_kf * (s[3] - s[1]),
+        arm_kf * (s[0] - s[2]),
+        km * (s[0] - s[1] + s[2] - s[3]),
+    ]
 }
 
 /// Largest `k ∈ [0, 1]` with `lo ≤ base_i + k·dir_i ≤ hi` for all i, given a

@@ -18,9 +18,7 @@
 //! costs about twice as much here (it saves and restores the floating-point
 //! environment on each call).
 
-use std::ops::{Add, Mul, Sub};
-
-use super::lanes::Lanes;
+use super::lanes::{Lanes, Real};
 
 // fdlibm `k_sin.c` and `k_cos.c` coefficients (the hex words there), as
 // `libm` 0.2 spells them.
@@ -75,11 +73,6 @@ pub fn sincos_lanes<const L: usize>(x: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
     }
     (s, c)
 }
-
-/// The arithmetic the kernels need: `f64` itself, or [`Lanes`] of it.
-trait Real: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + From<f64> {}
-impl Real for f64 {}
-impl<const L: usize> Real for Lanes<L> {}
 
 /// fdlibm `__kernel_sin(x, 0, 0)`.
 #[inline(always)]

@@ -1,10 +1,12 @@
 //! The Euler-angle rigid body ([`EulerPlant`]) for `L` airframes at once,
 //! for the batched engine: [`RigidBody::derivative`] operation for
 //! operation on lanes (the sines and cosines by [`sincos_lanes`], the bits
-//! of `libm::sincos`), and the plant's pitch singularity check folded into
-//! [`LanePlant::within`].
+//! of `libm::sincos`; the kinematics by the scalar plant's own
+//! [`euler_kinematics`]), and the plant's pitch singularity check folded
+//! into [`LanePlant::within`].
 
 use super::euler::EulerPlant;
+use crate::model::dynamics::euler_kinematics;
 use crate::model::dynamics_lanes::{ExternalLanes, RigidBodyLanes};
 use crate::model::lanes::Lanes;
 use crate::model::state::idx;
@@ -52,26 +54,18 @@ impl<const L: usize> LanePlant<12, L> for EulerLanes<L> {
         let (sphi, cphi) = sincos_lanes(s[idx::PHI]);
         let (sth, cth) = sincos_lanes(s[idx::THETA]);
         let (spsi, cpsi) = sincos_lanes(s[idx::PSI]);
-        let sec_th = 1.0 / cth;
-        let tth = sth * sec_th;
-        let (pr, qr, rr) = (s[idx::P], s[idx::Q], s[idx::R]);
-        let re3 = [
-            cphi * sth * cpsi + sphi * spsi,
-            cphi * sth * spsi - sphi * cpsi,
-            cphi * cth,
-        ];
+        let rates = [s[idx::P], s[idx::Q], s[idx::R]];
+        let (re3, angle_rates) = euler_kinematics([sphi, sth, spsi], [cphi, cth, cpsi], rates);
         let v = [s[idx::VX], s[idx::VY], s[idx::VZ]];
         let a = self.body.linear_acceleration(re3, v, u[0], ext);
-        let w = self
-            .body
-            .angular_acceleration([pr, qr, rr], u, omega_r, ext);
+        let w = self.body.angular_acceleration(rates, u, omega_r, ext);
         [
             v[0],
             v[1],
             v[2],
-            pr + sphi * tth * qr + cphi * tth * rr,
-            cphi * qr - sphi * rr,
-            (sphi * qr + cphi * rr) * sec_th,
+            angle_rates[0],
+            angle_rates[1],
+            angle_rates[2],
             a[0],
             a[1],
             a[2],

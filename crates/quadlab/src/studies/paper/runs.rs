@@ -174,7 +174,8 @@ fn fly_runs(
     };
     jobs.iter()
         .zip(runs)
-        .map(|(&(case, plant, variant), sc)| {
+        .zip(flights.chunks(3))
+        .map(|((&(case, plant, variant), sc), three)| {
             let (result, twin, with_limits) = (next()?, next()?, next()?);
             Ok(PaperRun {
                 case,
@@ -183,7 +184,7 @@ fn fly_runs(
                 metrics: metrics(&sc, &result),
                 sensitivity: sensitivity(&result, &twin),
                 with_limits: Flight {
-                    metrics: metrics(&limited(&sc), &with_limits),
+                    metrics: metrics(&three[2], &with_limits),
                     result: with_limits,
                 },
                 scenario: sc,
