@@ -480,4 +480,59 @@ mod tests {
             "{singular} flights stopped at the singularity"
         );
     }
+
+    /// Lanes that stop mid-flight at a control update (the reference steps
+    /// to 1e308 m: the PID's output is not finite, the LQR's rotor speeds
+    /// are not), each at its own time, beside lanes
+    /// that fly on: each stopped lane keeps the state it stopped in, its
+    /// time and its reason, and the others are unchanged, as each flight
+    /// alone gives them (a stopped lane flies on from rest, its results
+    /// discarded).
+    #[test]
+    fn a_lane_stopped_at_its_update_keeps_its_state_beside_lanes_that_fly_on() {
+        use crate::sim::reference::{ChannelProfile, RefChannel};
+        let mut stopped = 0;
+        for controller in ["pid", "lqr"] {
+            let mut flights = Vec::new();
+            for (i, case) in ["paper-case1", "paper-case2", "paper-case3"]
+                .iter()
+                .enumerate()
+            {
+                let mut s = preset(case).unwrap_or_else(|| unreachable!());
+                s.controller = ControllerSpec::by_name(controller).unwrap();
+                s.sim.duration = 0.2;
+                s.sim.log_every = 7;
+                let mut far = s.clone();
+                far.reference = far.reference.with(
+                    RefChannel::Z,
+                    ChannelProfile::Step {
+                        value: 1e308,
+                        time: 0.01 * (i + 1) as f64 + 1e-3,
+                        initial: 0.45,
+                    },
+                );
+                flights.extend([s, far]);
+            }
+            let alone: Vec<String> = flights
+                .iter()
+                .map(|f| format!("{:?}", run(f).unwrap()))
+                .collect();
+            stopped += alone.iter().filter(|a| a.contains("NonFinite")).count();
+            let nominal = flights[0].design_params;
+            for engine in [Engine::Avx2, Engine::Avx512]
+                .into_iter()
+                .filter(|e| e.available())
+            {
+                let mut log_for = |_| LaneLog::Trajectory(Trajectory::default());
+                let batch = fly_batch(&flights, &nominal, engine, &mut log_for);
+                for (i, (b, a)) in batch.into_iter().zip(&alone).enumerate() {
+                    assert!(
+                        format!("{:?}", b.unwrap().result) == *a,
+                        "{controller} flight {i} on {engine:?}"
+                    );
+                }
+            }
+        }
+        assert_eq!(stopped, 6, "flights stopped at a control update");
+    }
 }

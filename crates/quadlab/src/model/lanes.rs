@@ -29,7 +29,33 @@ pub fn array_of<T: Copy, const N: usize>(mut f: impl FnMut(usize) -> T) -> [T; N
 
 /// `L` f64 lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(transparent)]
 pub struct Lanes<const L: usize>(pub [f64; L]);
+
+/// The `N·L` values of `v` as one slice, state by state and lane by lane
+/// within a state: the form for a loop over every element of a state
+/// (an RK4 stage's argument, the step's combination).
+///
+/// A loop over the states with the lanes inside is, at 8 lanes, vectorized
+/// by LLVM across the states, as a gather and a scatter per lane (an
+/// AVX-512 target makes them legal; on AMD Zen they cost tens of cycles
+/// each, and made the 8-lane engine slower than the 4-lane one). A loop
+/// over this slice is vectorized as contiguous loads and stores. Each
+/// element gets the same operations either way, so the bits do not change.
+#[inline(always)]
+pub fn flat<const N: usize, const L: usize>(v: &[Lanes<L>; N]) -> &[f64] {
+    // SAFETY: `Lanes<L>` is `repr(transparent)` over `[f64; L]`, so
+    // `[Lanes<L>; N]` is `N·L` contiguous, initialized f64s, borrowed for
+    // the slice's lifetime.
+    unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<f64>(), N * L) }
+}
+
+/// [`flat`], mutable.
+#[inline(always)]
+pub fn flat_mut<const N: usize, const L: usize>(v: &mut [Lanes<L>; N]) -> &mut [f64] {
+    // SAFETY: as in `flat`, borrowed mutably and exclusively.
+    unsafe { std::slice::from_raw_parts_mut(v.as_mut_ptr().cast::<f64>(), N * L) }
+}
 
 impl<const L: usize> Lanes<L> {
     /// Every lane `v`.

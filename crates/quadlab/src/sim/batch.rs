@@ -37,7 +37,7 @@ use super::sensor::Sensor;
 use super::status::{Divergence, RunStatus};
 use crate::model::actuator_lanes::RotorsLanes;
 use crate::model::dynamics_lanes::ExternalLanes;
-use crate::model::lanes::{Lanes, array_of, lane_of, set_lane};
+use crate::model::lanes::{Lanes, flat, flat_mut, lane_of, set_lane};
 use crate::model::state::{INPUT_NAMES, STATE_NAMES};
 use crate::model::{Actuator, Demand, External, Input, StateVec};
 
@@ -342,6 +342,22 @@ where
         }
     });
     let mut active: [bool; L] = std::array::from_fn(|l| lanes[l].used && rec[l].status.completed());
+    // A lane that is not active (unused, stopped) flies on in lockstep with
+    // the others, its results discarded, from its plant's state at rest at
+    // every step: a state whose every part takes the vector path (a frozen
+    // tumbling attitude would send its angles to `libm::sincos` at every
+    // derivative, for the rest of the batch).
+    let mut rest = [Lanes::splat(0.0); N];
+    for l in 0..L {
+        set_lane(
+            &mut rest,
+            l,
+            plant.lane(l).embed(&StateVec::zeros()).as_slice(),
+        );
+    }
+    for (si, ri) in s.iter_mut().zip(&rest) {
+        *si = Lanes::select(active, *si, *ri);
+    }
     // The 12-state of every lane as the controller and the log take it:
     // the initial states at the first step, then the lane-wise view of
     // `s`, formed only at a step that updates or logs.
@@ -495,8 +511,11 @@ where
         };
         let sixth = dt / 6.0;
         let mut next = s;
-        for (i, n) in next.iter_mut().enumerate() {
-            *n = s[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * sixth;
+        // Element by element over the flat arrays (`lanes::flat`: no
+        // gathers at 8 lanes).
+        let (f1, f2, f3, f4) = (flat(&k1), flat(&k2), flat(&k3), flat(&k4));
+        for (j, n) in flat_mut(&mut next).iter_mut().enumerate() {
+            *n += (f1[j] + (f2[j] + f3[j]) * 2.0 + f4[j]) * sixth;
         }
         let next = plant.finish_step(next);
         let t_next = (k + 1) as f64 * dt;
@@ -507,17 +526,22 @@ where
             let view = lane.view(&lane_of(&next, l).into());
             if let Some(reason) = divergence(lane, &cfg.bounds, &view) {
                 let r = &mut rec[l];
-                if r.stale {
-                    r.x = lane.view(&lane_of(&s, l).into());
-                    r.stale = false;
-                }
                 r.stop(t_next, reason);
                 r.last_t = t;
                 active[l] = false;
             }
         }
+        // A lane that stopped in this step (here, at its update or at its
+        // log) keeps the state it stopped in; then it goes to rest.
+        for l in (0..L).filter(|&l| was_active[l] && !active[l]) {
+            let r = &mut rec[l];
+            if r.stale {
+                r.x = plant.lane(l).view(&lane_of(&s, l).into());
+                r.stale = false;
+            }
+        }
         for (i, si) in s.iter_mut().enumerate() {
-            *si = Lanes::select(active, next[i], *si);
+            *si = Lanes::select(active, next[i], rest[i]);
         }
         for (l, r) in rec.iter_mut().enumerate() {
             if active[l] {
@@ -611,11 +635,10 @@ impl<'a, R: ReferenceSignal + ?Sized, const L: usize> References<'a, R, L> {
         if now.shared {
             now.now[0] = self.signals[0].at(t);
         } else {
-            for (n, r) in now.now.iter_mut().zip(self.signals) {
+            for (l, (n, r)) in now.now.iter_mut().zip(self.signals).enumerate() {
                 *n = r.at(t);
+                set_lane(&mut now.lanes, l, n.as_slice());
             }
-            let each = &now.now;
-            now.lanes = array_of(|i| Lanes::from_fn(|l| each[l][i]));
         }
     }
 
@@ -675,8 +698,10 @@ fn axpy<const N: usize, const L: usize>(
     h: f64,
 ) -> [Lanes<L>; N] {
     let mut out = *x;
-    for (o, ki) in out.iter_mut().zip(k) {
-        *o = *o + *ki * h;
+    // Element by element over the flat arrays (`lanes::flat`: no gathers
+    // at 8 lanes).
+    for (o, ki) in flat_mut(&mut out).iter_mut().zip(flat(k)) {
+        *o += *ki * h;
     }
     out
 }
