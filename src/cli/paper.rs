@@ -20,8 +20,8 @@ pub struct PaperArgs {
     #[arg(long)]
     pub full_rate: bool,
     /// Flight engine: auto (AVX2 if the CPU has it, else AVX-512, else
-    /// scalar), scalar, avx2 (a run's three flights in one batch of 4
-    /// lanes), avx512 (of 8); every engine gives the same files.
+    /// scalar), scalar, avx2 (a controller's flights on one plant 4 to a
+    /// batch), avx512 (8); every engine gives the same files.
     #[arg(long, value_name = "E", default_value = "auto")]
     pub engine: String,
 }

@@ -46,10 +46,12 @@ pub enum Engine {
 
 impl Engine {
     /// The engine `auto` picks: AVX2 where the CPU has it, else AVX-512,
-    /// else scalar. AVX2 first because it measured faster than AVX-512 on
-    /// the one AVX-512 machine we had (docs/PERFORMANCE.md, target 2: 8
-    /// lanes did the same work per flight, at a lower clock); `--engine
-    /// avx512` still runs it.
+    /// else scalar. AVX2 first because AVX-512 did not measure faster
+    /// across the board on either AVX-512 machine we had
+    /// (docs/PERFORMANCE.md): on an Intel Xeon 8 lanes did the same work
+    /// per flight, at a lower clock; on AMD Zen 5 they are 5–12 % faster
+    /// in nonlinear sweeps but slower on linear-plant batches and in
+    /// `quadlab paper`. `--engine avx512` still runs it.
     pub fn detect() -> Self {
         [Self::Avx2, Self::Avx512]
             .into_iter()
