@@ -419,6 +419,33 @@ mod tests {
     use crate::scenario::preset;
     use crate::sim::Trajectory;
 
+    /// Flies `flights` in batches on every engine this CPU has and asserts
+    /// that each gives its result alone to the bit (`what` names them in a
+    /// failure); returns the results alone, as `Debug` text.
+    fn batched_is_alone(flights: &[Scenario], what: &str) -> Vec<String> {
+        let alone: Vec<String> = flights
+            .iter()
+            .map(|f| format!("{:?}", run(f).unwrap()))
+            .collect();
+        let nominal = flights[0].design_params;
+        for engine in [Engine::Avx2, Engine::Avx512]
+            .into_iter()
+            .filter(|e| e.available())
+        {
+            let mut log_for = |_| LaneLog::Trajectory(Trajectory::default());
+            let batch = fly_batch(flights, &nominal, engine, &mut log_for);
+            for (i, (b, a)) in batch.into_iter().zip(&alone).enumerate() {
+                let b = b.unwrap();
+                assert!(b.columns.is_none());
+                assert!(
+                    format!("{:?}", b.result) == *a,
+                    "{what} flight {i} on {engine:?}"
+                );
+            }
+        }
+        alone
+    }
+
     /// The paper's flights of one controller on one plant in batches: its
     /// three cases (each its own reference and start), each with its twin
     /// from an offset start and its flight with rotor limits (the limited
@@ -447,10 +474,7 @@ mod tests {
                     limited.actuator.limits = true;
                     flights.extend([s.clone(), twin(&s), limited]);
                 }
-                let alone: Vec<String> = flights
-                    .iter()
-                    .map(|f| format!("{:?}", run(f).unwrap()))
-                    .collect();
+                let alone = batched_is_alone(&flights, &format!("{plant:?} {controller}"));
                 for f in flights.iter().skip(2).step_by(3) {
                     clamped += run(f).unwrap().saturated_updates;
                 }
@@ -458,22 +482,6 @@ mod tests {
                     .iter()
                     .filter(|a| a.contains("PitchSingularity"))
                     .count();
-                let nominal = flights[0].design_params;
-                for engine in [Engine::Avx2, Engine::Avx512]
-                    .into_iter()
-                    .filter(|e| e.available())
-                {
-                    let mut log_for = |_| LaneLog::Trajectory(Trajectory::default());
-                    let batch = fly_batch(&flights, &nominal, engine, &mut log_for);
-                    for (i, (b, a)) in batch.into_iter().zip(&alone).enumerate() {
-                        let b = b.unwrap();
-                        assert!(b.columns.is_none());
-                        assert!(
-                            format!("{:?}", b.result) == *a,
-                            "{plant:?} {controller} flight {i} on {engine:?}"
-                        );
-                    }
-                }
             }
         }
         assert!(clamped > 100, "{clamped} clamped updates");
@@ -515,25 +523,8 @@ mod tests {
                 );
                 flights.extend([s, far]);
             }
-            let alone: Vec<String> = flights
-                .iter()
-                .map(|f| format!("{:?}", run(f).unwrap()))
-                .collect();
+            let alone = batched_is_alone(&flights, controller);
             stopped += alone.iter().filter(|a| a.contains("NonFinite")).count();
-            let nominal = flights[0].design_params;
-            for engine in [Engine::Avx2, Engine::Avx512]
-                .into_iter()
-                .filter(|e| e.available())
-            {
-                let mut log_for = |_| LaneLog::Trajectory(Trajectory::default());
-                let batch = fly_batch(&flights, &nominal, engine, &mut log_for);
-                for (i, (b, a)) in batch.into_iter().zip(&alone).enumerate() {
-                    assert!(
-                        format!("{:?}", b.unwrap().result) == *a,
-                        "{controller} flight {i} on {engine:?}"
-                    );
-                }
-            }
         }
         assert_eq!(stopped, 6, "flights stopped at a control update");
     }
