@@ -16,8 +16,9 @@
 //! finally each rotor is clamped. Thrust and attitude come before yaw, like PX4's allocator; unlike
 //! PX4's airmode, thrust is kept over roll/pitch authority.
 
-use std::ops::{Add, Div, Mul, Sub};
+use std::ops::{Add, Div, Mul};
 
+use super::lanes::Real;
 use super::params::QuadParams;
 use super::state::Input;
 
@@ -185,10 +186,7 @@ where
 /// every lane of a batch (`Lanes`, the same operations lane by lane:
 /// `model::actuator_lanes`).
 #[inline(always)]
-pub(crate) fn wrench_of<T>(kf: T, arm_kf: T, km: T, s: [T; 4]) -> [T; 4]
-where
-    T: Copy + Add<Output = T> + Sub<Output = T> + Mul<Output = T>,
-{
+pub(crate) fn wrench_of<T: Real>(kf: T, arm_kf: T, km: T, s: [T; 4]) -> [T; 4] {
     [
         kf * (s[0] + s[1] + s[2] + s[3]),
         arm_kf * (s[3] - s[1]),

@@ -532,13 +532,10 @@ where
             }
         }
         // A lane that stopped in this step (here, at its update or at its
-        // log) keeps the state it stopped in; then it goes to rest.
-        for l in (0..L).filter(|&l| was_active[l] && !active[l]) {
-            let r = &mut rec[l];
-            if r.stale {
-                r.x = plant.lane(l).view(&lane_of(&s, l).into());
-                r.stale = false;
-            }
+        // log) keeps the state and reference it stopped with; then it goes
+        // to rest.
+        if active != was_active {
+            settle(&mut rec, was_active, active, &refs, plant, &s);
         }
         for (i, si) in s.iter_mut().enumerate() {
             *si = Lanes::select(active, next[i], rest[i]);
@@ -549,19 +546,13 @@ where
                 r.last_t = t_next;
             }
         }
-        if active != was_active {
-            keep_reference(&mut rec, was_active, active, &refs);
-        }
         k += 1;
     }
     // The lanes active when the loop ended, and those that stopped in its
     // last step.
-    keep_reference(&mut rec, was_active, [false; L], &refs);
+    settle(&mut rec, was_active, [false; L], &refs, plant, &s);
     Ok(std::array::from_fn(|l| {
         let r = &mut rec[l];
-        if r.stale {
-            r.x = plant.lane(l).view(&lane_of(&s, l).into());
-        }
         let placeholder = LaneLog::Trajectory(Trajectory::default());
         let mut log = std::mem::replace(&mut lanes[l].log, placeholder);
         if log.last_t().is_none_or(|tl| tl < r.last_t) {
@@ -592,18 +583,28 @@ where
     }))
 }
 
-/// The lanes active before (`was`) and not now (`now`) record their
-/// reference of the last control update.
+/// The lanes active before (`was`) and not now (`now`) record what they
+/// stopped with: the reference of the last control update and, unless a
+/// step has not begun since, their state in `s`.
 #[inline(always)]
-fn keep_reference<R: ReferenceSignal + ?Sized, const L: usize>(
+fn settle<const N: usize, const L: usize, P, R>(
     rec: &mut [Record; L],
     was: [bool; L],
     now: [bool; L],
     refs: &References<'_, R, L>,
-) {
+    plant: &P,
+    s: &[Lanes<L>; N],
+) where
+    P: LanePlant<N, L>,
+    R: ReferenceSignal + ?Sized,
+{
     for (l, rl) in rec.iter_mut().enumerate() {
         if was[l] && !now[l] {
             rl.r = *refs.of(l);
+            if rl.stale {
+                rl.x = plant.lane(l).view(&lane_of(s, l).into());
+                rl.stale = false;
+            }
         }
     }
 }
