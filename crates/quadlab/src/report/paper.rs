@@ -218,8 +218,7 @@ fn euler_section(runs: &[PaperRun], euler: &[PaperRun]) -> Vec<Block> {
         .iter()
         .filter(|r| r.case == 2 && r.plant == crate::plants::PlantKind::Nonlinear)
         .collect();
-    let outcome = |r: &PaperRun| {
-        let m = &r.metrics;
+    let outcome = |m: &crate::analysis::FlightMetrics| {
         let o = match (&m.diverged, m.success) {
             (Some(d), _) => d.clone(),
             (None, true) => "completed and reached every reference".to_string(),
@@ -236,10 +235,10 @@ fn euler_section(runs: &[PaperRun], euler: &[PaperRun]) -> Vec<Block> {
             let q = quat.iter().find(|q| q.variant == e.variant);
             vec![
                 e.variant.label().to_string(),
-                outcome(e),
-                q.map_or("–".to_string(), |q| outcome(q)),
-                outcome(&e.limited()),
-                q.map_or("–".to_string(), |q| outcome(&q.limited())),
+                outcome(&e.metrics),
+                q.map_or("–".to_string(), |q| outcome(&q.metrics)),
+                outcome(&e.with_limits.metrics),
+                q.map_or("–".to_string(), |q| outcome(&q.with_limits.metrics)),
             ]
         })
         .collect();
@@ -411,6 +410,59 @@ pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBu
         CsvRate::Full => 1,
     };
     let PaperStudy {
+        runs,
+        euler_case2,
+        margins,
+        ..
+    } = study;
+    // Two rayon tasks side by side: the figures (built, then rendered in
+    // parallel), the margins section with its figures and the document
+    // made of them; and the trajectories (formatted and written in
+    // parallel) with `metrics.json`. Each file's bytes depend only on the
+    // study, and `files` lists them in the same order whatever the
+    // scheduling: flight figures, CSVs, `metrics.json`, margin figures,
+    // `report.md`, `report.html`.
+    let csv_rel = |r: &PaperRun| format!("case{}/{}.csv", r.case, r.stem());
+    let (document, data) = rayon::join(
+        || -> Result<_, ReportError> {
+            let mut margin_files = Vec::new();
+            let (figures, margins_section) = rayon::join(
+                || figure_files(dir, runs),
+                || super::margins::paper_section(dir, margins, &mut margin_files),
+            );
+            let (rendered, omitted, figure_files) = figures?;
+            let doc = build_document(study, &rendered, &omitted, margins_section?);
+            let (md, html) = rayon::join(|| render_markdown(&doc), || render_html(&doc));
+            Ok((figure_files, margin_files, md, html))
+        },
+        || -> Result<_, ReportError> {
+            let mut files = trajectory_files(dir, runs, euler_case2, csv_every, &csv_rel)?;
+            let metrics = metrics_json(study, csv_every, &csv_rel);
+            write_listed(
+                &dir.join("metrics.json"),
+                &serde_json::to_vec_pretty(&metrics)?,
+                &mut files,
+            )?;
+            Ok(files)
+        },
+    );
+    let (mut files, margin_files, md, html) = document?;
+    files.extend(data?);
+    files.extend(margin_files);
+    for (name, text) in [("report.md", md), ("report.html", html)] {
+        write_listed(&dir.join(name), text.as_bytes(), &mut files)?;
+    }
+    Ok(files)
+}
+
+/// `metrics.json`: the settings, every run's record (its CSV under
+/// `csv_rel`), the claims, gains, sampled-data check and margins.
+fn metrics_json(
+    study: &PaperStudy,
+    csv_every: usize,
+    csv_rel: &dyn Fn(&PaperRun) -> String,
+) -> serde_json::Value {
+    let PaperStudy {
         params,
         runs,
         claims,
@@ -420,29 +472,14 @@ pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBu
         euler_case2,
         margins,
     } = study;
-    let PaperFigures { figures, omitted } = paper_figures(runs);
-
-    // The flight figures (rendered in parallel), the trajectories
-    // (formatted and written in parallel) and, beside them, the margins
-    // section with its figures; each file's bytes depend only on the
-    // study, and `files` lists them in the same order whatever the
-    // scheduling.
-    let csv_rel = |r: &PaperRun| format!("case{}/{}.csv", r.case, r.stem());
-    let mut margin_files = Vec::new();
-    let (flights, margins_section) = rayon::join(
-        || flight_files(dir, runs, euler_case2, figures, csv_every, &csv_rel),
-        || super::margins::paper_section(dir, margins, &mut margin_files),
-    );
-    let (rendered, mut files) = flights?;
-    let margins_section = margins_section?;
+    let log_period = PAPER_DT * 50.0;
     let mut records = Vec::new();
     for r in runs.iter().chain(euler_case2) {
-        let rel = csv_rel(r);
         records.push(RunRecord {
             case: r.case,
             plant: r.plant.name(),
             controller: r.variant.name(),
-            csv: rel,
+            csv: csv_rel(r),
             status: &r.result.status,
             elapsed_time: r.result.final_time,
             metrics: &r.metrics,
@@ -453,7 +490,7 @@ pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBu
             },
         });
     }
-    let metrics = serde_json::json!({
+    serde_json::json!({
         "generator": format!("quadlab {}", env!("CARGO_PKG_VERSION")),
         "settings": {
             "dt": PAPER_DT,
@@ -479,39 +516,20 @@ pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBu
         "ops_per_update": ops_per_update,
         "sampled_data": sampled,
         "margins": margins,
-    });
-    write_listed(
-        &dir.join("metrics.json"),
-        &serde_json::to_vec_pretty(&metrics)?,
-        &mut files,
-    )?;
-    files.extend(margin_files);
-    let doc = build_document(study, &rendered, &omitted, margins_section);
-    for (name, text) in [
-        ("report.md", render_markdown(&doc)),
-        ("report.html", render_html(&doc)),
-    ] {
-        write_listed(&dir.join(name), text.as_bytes(), &mut files)?;
-    }
-    Ok(files)
+    })
 }
 
 /// A flight figure with its SVG text and PNG bytes.
 type RenderedFigure = (PaperFigure, String, Vec<u8>);
 
-/// The flight figures (SVG and PNG, rendered in parallel) and one
-/// trajectory CSV per flight of `runs` and `euler_case2` at every
-/// `csv_every`-th logged sample (formatted and written in parallel), under
-/// `dir`: the rendered figures and the files written, figures first.
-fn flight_files(
+/// The flight figures of `runs` (built, then rendered to SVG and PNG in
+/// parallel) under `dir`: the rendered figures, the notes on the ones left
+/// out, and the files written.
+fn figure_files(
     dir: &Path,
     runs: &[PaperRun],
-    euler_case2: &[PaperRun],
-    figures: Vec<PaperFigure>,
-    csv_every: usize,
-    csv_rel: &(dyn Fn(&PaperRun) -> String + Sync),
-) -> Result<(Vec<RenderedFigure>, Vec<PathBuf>), ReportError> {
-    let mut files = Vec::new();
+) -> Result<(Vec<RenderedFigure>, Vec<(usize, String)>, Vec<PathBuf>), ReportError> {
+    let PaperFigures { figures, omitted } = paper_figures(runs);
     let rendered: Vec<RenderedFigure> = figures
         .into_par_iter()
         .map(|f| {
@@ -520,15 +538,28 @@ fn flight_files(
             Ok((f, svg, png))
         })
         .collect::<Result<_, quadlab_render::plot::PlotError>>()?;
+    let mut files = Vec::new();
     for (f, svg, png) in &rendered {
         for (ext, bytes) in [("svg", svg.as_bytes()), ("png", png.as_slice())] {
             let p = dir.join("figures").join(format!("{}.{ext}", f.stem));
             write_listed(&p, bytes, &mut files)?;
         }
     }
+    Ok((rendered, omitted, files))
+}
+
+/// One trajectory CSV per flight of `runs` and `euler_case2` at every
+/// `csv_every`-th logged sample (formatted and written in parallel), under
+/// `dir`: the files written, in the runs' order.
+fn trajectory_files(
+    dir: &Path,
+    runs: &[PaperRun],
+    euler_case2: &[PaperRun],
+    csv_every: usize,
+    csv_rel: &(dyn Fn(&PaperRun) -> String + Sync),
+) -> Result<Vec<PathBuf>, ReportError> {
     let all: Vec<&PaperRun> = runs.iter().chain(euler_case2).collect();
-    let written = all
-        .par_iter()
+    all.par_iter()
         .map(|r| {
             let p = dir.join(csv_rel(r));
             let csv = trajectory_csv::to_csv_every(&r.result.trajectory, csv_every)?;
@@ -538,9 +569,7 @@ fn flight_files(
             })?;
             Ok(p)
         })
-        .collect::<Result<Vec<PathBuf>, ReportError>>()?;
-    files.extend(written);
-    Ok((rendered, files))
+        .collect()
 }
 
 fn build_document(

@@ -16,8 +16,9 @@ use serde::Serialize;
 
 use super::cost::OpsPerUpdate;
 use super::runs::{PaperRun, Variant};
-use crate::analysis::ChannelMetrics;
+use crate::analysis::{ChannelMetrics, FlightMetrics};
 use crate::plants::PlantKind;
+use crate::sim::SimResult;
 
 /// Relative tolerance of value claims.
 pub const VALUE_TOLERANCE: f64 = 0.10;
@@ -86,14 +87,47 @@ pub struct ClaimCheck {
 /// A measurement on one plant: its text and whether it supports the claim.
 type Measured = (String, bool);
 
+/// What a claim reads of a run of the matrix: which run it is and one of
+/// its flights (as flown, or as flown with rotor limits), borrowed.
+#[derive(Clone, Copy)]
+struct Flown<'a> {
+    case: usize,
+    plant: PlantKind,
+    variant: Variant,
+    result: &'a SimResult,
+    metrics: &'a FlightMetrics,
+}
+
+impl<'a> Flown<'a> {
+    /// The run as flown.
+    fn nominal(r: &'a PaperRun) -> Self {
+        Self {
+            case: r.case,
+            plant: r.plant,
+            variant: r.variant,
+            result: &r.result,
+            metrics: &r.metrics,
+        }
+    }
+
+    /// The run as flown with rotor limits.
+    fn limited(r: &'a PaperRun) -> Self {
+        Self {
+            result: &r.with_limits.result,
+            metrics: &r.with_limits.metrics,
+            ..Self::nominal(r)
+        }
+    }
+}
+
 /// The flights, with a record of which ones the claim being checked used.
 struct Runs<'a> {
-    all: &'a [PaperRun],
+    all: Vec<Flown<'a>>,
     used: RefCell<Vec<usize>>,
 }
 
 impl<'a> Runs<'a> {
-    fn new(all: &'a [PaperRun]) -> Self {
+    fn new(all: Vec<Flown<'a>>) -> Self {
         Self {
             all,
             used: RefCell::new(Vec::new()),
@@ -101,26 +135,26 @@ impl<'a> Runs<'a> {
     }
 
     /// The flights used since the last call, without repeats, in order.
-    fn take_used(&self) -> Vec<&'a PaperRun> {
+    fn take_used(&self) -> Vec<Flown<'a>> {
         let mut used = std::mem::take(&mut *self.used.borrow_mut());
         used.sort_unstable();
         used.dedup();
-        used.into_iter().map(|i| &self.all[i]).collect()
+        used.into_iter().map(|i| self.all[i]).collect()
     }
 }
 
-fn find<'a>(runs: &Runs<'a>, case: usize, plant: PlantKind, v: Variant) -> Option<&'a PaperRun> {
+fn find<'a>(runs: &Runs<'a>, case: usize, plant: PlantKind, v: Variant) -> Option<Flown<'a>> {
     let i = runs
         .all
         .iter()
         .position(|r| r.case == case && r.plant == plant && r.variant == v)?;
     runs.used.borrow_mut().push(i);
-    Some(&runs.all[i])
+    Some(runs.all[i])
 }
 
 /// The flights of `used` whose commands needed a rotor outside the
 /// vehicle's range, with the largest speed they asked for.
-fn beyond_rotors(used: &[&PaperRun]) -> String {
+fn beyond_rotors(used: &[Flown<'_>]) -> String {
     used.iter()
         .filter(|r| r.metrics.demand.exceeded())
         .map(|r| {
@@ -147,7 +181,7 @@ fn fmt(v: Option<f64>, unit: &str) -> String {
     v.map_or("never settles".to_string(), |x| format!("{x:.3}{unit}"))
 }
 
-fn diverged_note(r: &PaperRun) -> Option<String> {
+fn diverged_note(r: Flown<'_>) -> Option<String> {
     r.metrics.diverged.clone()
 }
 
@@ -183,7 +217,7 @@ fn on_plants(
     (one(PlantKind::Linear), one(PlantKind::Nonlinear))
 }
 
-fn step(r: &PaperRun, ch: &str) -> Option<(crate::analysis::StepInfo, Option<usize>)> {
+fn step(r: Flown<'_>, ch: &str) -> Option<(crate::analysis::StepInfo, Option<usize>)> {
     match r.metrics.channel(ch)? {
         m @ ChannelMetrics::Step { info, .. } => Some((info.clone(), m.overshoot_peaks())),
         _ => None,
@@ -193,7 +227,7 @@ fn step(r: &PaperRun, ch: &str) -> Option<(crate::analysis::StepInfo, Option<usi
 /// The value of channel `ch` farthest from its final reference (the
 /// regulation peak of a channel that starts away from it), for a completed
 /// flight.
-fn regulation_peak_value(r: &PaperRun, ch: &str) -> Option<f64> {
+fn regulation_peak_value(r: Flown<'_>, ch: &str) -> Option<f64> {
     r.metrics.diverged.is_none().then_some(())?;
     let i = crate::model::state::state_index(ch)?;
     let traj = &r.result.trajectory;
@@ -207,7 +241,7 @@ fn regulation_peak_value(r: &PaperRun, ch: &str) -> Option<f64> {
         })
 }
 
-fn peak_abs(r: &PaperRun, index: usize) -> f64 {
+fn peak_abs(r: Flown<'_>, index: usize) -> f64 {
     r.result
         .trajectory
         .x
@@ -223,7 +257,7 @@ fn value_claim(
     paper: f64,
     tol: f64,
     unit: &str,
-    get: impl Fn(&PaperRun) -> Option<f64>,
+    get: impl Fn(Flown<'_>) -> Option<f64>,
 ) -> (Measured, Measured) {
     on_plants(runs, |rs, p| {
         let r = find(rs, case, p, v)?;
@@ -260,10 +294,13 @@ fn check(
 /// their re-flights with rotor limits; `ops` are the operations per update
 /// for the computation claim.
 pub fn check_claims(runs: &[PaperRun], ops: &OpsPerUpdate) -> Vec<ClaimCheck> {
-    let nominal = Runs::new(runs);
+    let nominal = Runs::new(runs.iter().map(Flown::nominal).collect());
     let mut out = claims(&nominal, ops, true);
-    let limited_runs: Vec<PaperRun> = runs.iter().map(PaperRun::limited).collect();
-    let limited = claims(&Runs::new(&limited_runs), ops, false);
+    let limited = claims(
+        &Runs::new(runs.iter().map(Flown::limited).collect()),
+        ops,
+        false,
+    );
     for (c, l) in out.iter_mut().zip(limited) {
         c.with_limits = format!("linear: {}; nonlinear: {}", l.linear, l.nonlinear);
         c.verdict_with_limits = l.verdict;
@@ -284,7 +321,7 @@ fn claims(runs: &Runs<'_>, ops: &OpsPerUpdate, flag: bool) -> Vec<ClaimCheck> {
         out.push(c);
     };
     let z_step = |f: fn(&crate::analysis::StepInfo) -> Option<f64>| {
-        move |r: &PaperRun| step(r, "z").and_then(|(i, _)| f(&i))
+        move |r: Flown<'_>| step(r, "z").and_then(|(i, _)| f(&i))
     };
     push(check(
         "VI-A",
@@ -422,7 +459,7 @@ fn claims(runs: &Runs<'_>, ops: &OpsPerUpdate, flag: bool) -> Vec<ClaimCheck> {
         "Case 2: PID gives a 2nd overshoot peak in most states, LQR a single one",
         "PID ≥ 2 peaks in most states, LQR 1",
         on_plants(runs, |rs, p| {
-            let count = |r: &PaperRun| {
+            let count = |r: Flown<'_>| {
                 let cs: Vec<usize> = r
                     .metrics
                     .channels
@@ -444,7 +481,7 @@ fn claims(runs: &Runs<'_>, ops: &OpsPerUpdate, flag: bool) -> Vec<ClaimCheck> {
             ))
         }),
     ));
-    let psi_settle = |r: &PaperRun| step(r, "psi").and_then(|(i, _)| i.settling_time);
+    let psi_settle = |r: Flown<'_>| step(r, "psi").and_then(|(i, _)| i.settling_time);
     push(check(
         "VI-C",
         "Case 3, PID: yaw settling time 0.9 s",

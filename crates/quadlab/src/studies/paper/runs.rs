@@ -10,6 +10,7 @@
 //! ([`crate::flight::batch`]) where it applies, with the scalar engine's
 //! bits.
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::FlightMetrics;
@@ -114,16 +115,6 @@ impl PaperRun {
     pub fn stem(&self) -> String {
         format!("{}-{}", self.plant.name(), self.variant.name())
     }
-
-    /// This run as flown with rotor limits on (its result and metrics in
-    /// place of the unlimited ones).
-    pub fn limited(&self) -> Self {
-        Self {
-            result: self.with_limits.result.clone(),
-            metrics: self.with_limits.metrics.clone(),
-            ..self.clone()
-        }
-    }
 }
 
 /// The scenario `sc` with the vehicle's rotor limits on.
@@ -172,26 +163,36 @@ fn fly_runs(
             .next()
             .unwrap_or_else(|| unreachable!("three flights a run"))
     };
-    jobs.iter()
+    let flown: Vec<_> = jobs
+        .iter()
         .zip(runs)
         .zip(flights.chunks(3))
-        .map(|((&(case, plant, variant), sc), three)| {
-            let (result, twin, with_limits) = (next()?, next()?, next()?);
-            Ok(PaperRun {
-                case,
-                plant,
-                variant,
-                metrics: metrics(&sc, &result),
-                sensitivity: sensitivity(&result, &twin),
-                with_limits: Flight {
-                    metrics: metrics(&three[2], &with_limits),
-                    result: with_limits,
-                },
-                scenario: sc,
-                result,
-            })
-        })
-        .collect()
+        .map(|((job, sc), three)| (*job, sc, &three[2], [next(), next(), next()]))
+        .collect();
+    // The runs' metrics and sensitivities are rayon tasks too; the first
+    // error in the runs' order is the one returned.
+    let built: Vec<Result<PaperRun, RunError>> = flown
+        .into_par_iter()
+        .map(
+            |((case, plant, variant), sc, limited_sc, [result, twin, with_limits])| {
+                let (result, twin, with_limits) = (result?, twin?, with_limits?);
+                Ok(PaperRun {
+                    case,
+                    plant,
+                    variant,
+                    metrics: metrics(&sc, &result),
+                    sensitivity: sensitivity(&result, &twin),
+                    with_limits: Flight {
+                        metrics: metrics(limited_sc, &with_limits),
+                        result: with_limits,
+                    },
+                    scenario: sc,
+                    result,
+                })
+            },
+        )
+        .collect();
+    built.into_iter().collect()
 }
 
 /// Flies the whole matrix on `engine` (batches in parallel), in report
