@@ -430,10 +430,10 @@ pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBu
                 || figure_files(dir, runs),
                 || super::margins::paper_section(dir, margins, &mut margin_files),
             );
-            let (rendered, omitted, figure_files) = figures?;
-            let doc = build_document(study, &rendered, &omitted, margins_section?);
+            let figures = figures?;
+            let doc = build_document(study, &figures.rendered, &figures.omitted, margins_section?);
             let (md, html) = rayon::join(|| render_markdown(&doc), || render_html(&doc));
-            Ok((figure_files, margin_files, md, html))
+            Ok((figures.files, margin_files, md, html))
         },
         || -> Result<_, ReportError> {
             let mut files = trajectory_files(dir, runs, euler_case2, csv_every, &csv_rel)?;
@@ -522,13 +522,19 @@ fn metrics_json(
 /// A flight figure with its SVG text and PNG bytes.
 type RenderedFigure = (PaperFigure, String, Vec<u8>);
 
+/// The flight figures, rendered and written.
+struct FigureFiles {
+    /// Each figure with its SVG text and PNG bytes.
+    rendered: Vec<RenderedFigure>,
+    /// The notes on the figures left out (`PaperFigures::omitted`).
+    omitted: Vec<(usize, String)>,
+    /// The files written: each figure's SVG and PNG.
+    files: Vec<PathBuf>,
+}
+
 /// The flight figures of `runs` (built, then rendered to SVG and PNG in
-/// parallel) under `dir`: the rendered figures, the notes on the ones left
-/// out, and the files written.
-fn figure_files(
-    dir: &Path,
-    runs: &[PaperRun],
-) -> Result<(Vec<RenderedFigure>, Vec<(usize, String)>, Vec<PathBuf>), ReportError> {
+/// parallel), written under `dir`.
+fn figure_files(dir: &Path, runs: &[PaperRun]) -> Result<FigureFiles, ReportError> {
     let PaperFigures { figures, omitted } = paper_figures(runs);
     let rendered: Vec<RenderedFigure> = figures
         .into_par_iter()
@@ -545,7 +551,11 @@ fn figure_files(
             write_listed(&p, bytes, &mut files)?;
         }
     }
-    Ok((rendered, omitted, files))
+    Ok(FigureFiles {
+        rendered,
+        omitted,
+        files,
+    })
 }
 
 /// One trajectory CSV per flight of `runs` and `euler_case2` at every

@@ -21,7 +21,7 @@ use serde::Serialize;
 
 pub use claims::{ClaimCheck, Verdict};
 pub use cost::OpsPerUpdate;
-pub use runs::{PaperRun, Variant, fly_all, fly_euler_case2};
+pub use runs::{PaperRun, Variant, fly_all};
 
 use crate::analysis::loops::{LoopPath, spec_sampled_data_check, spec_spectral_radius};
 use crate::analysis::stability::{
@@ -115,18 +115,15 @@ fn feedback<T>(v: Option<T>) -> Result<T, StudyError> {
 /// Flies the whole reproduction on `engine` (every engine gives the same
 /// study) and checks every claim.
 ///
-/// The flights (the matrix and the Euler-angle case 2, one pool of rayon
-/// tasks) run beside the designs, the sampled-data checks and the margins,
+/// The flights (the matrix and the Euler-angle case 2, one call of
+/// [`crate::flight::batch::fly_batch`]) run beside the designs, the sampled-data checks and the margins,
 /// so no thread waits at a barrier between them; every part is a
 /// deterministic function of the parameters, so the study is the same
 /// whatever the scheduling.
 pub fn run(engine: Engine) -> Result<PaperStudy, StudyError> {
     let params = QuadParams::default();
-    let ((runs, euler_case2), analyses) = rayon::join(
-        || rayon::join(|| fly_all(engine), || fly_euler_case2(engine)),
-        || analyses(&params),
-    );
-    let (runs, euler_case2) = (runs?, euler_case2?);
+    let (flown, analyses) = rayon::join(|| fly_all(engine), || analyses(&params));
+    let (runs, euler_case2) = flown?;
     let Analyses {
         k_a,
         k_b,

@@ -195,22 +195,18 @@ fn fly_runs(
     built.into_iter().collect()
 }
 
-/// Flies the whole matrix on `engine` (batches in parallel), in report
-/// order.
-pub fn fly_all(engine: Engine) -> Result<Vec<PaperRun>, RunError> {
-    let jobs: Vec<(usize, PlantKind, Variant)> = (1..=CASES.len())
-        .flat_map(|c| {
-            PLANTS
-                .iter()
-                .flat_map(move |p| VARIANTS.iter().map(move |v| (c, *p, *v)))
-        })
-        .collect();
-    fly_runs(&jobs, engine)
-}
-
-/// Case 2 on the Euler-angle rigid body (`nonlinear-euler`), every
-/// variant, on `engine`.
-pub fn fly_euler_case2(engine: Engine) -> Result<Vec<PaperRun>, RunError> {
-    let jobs = VARIANTS.map(|v| (2, PlantKind::NonlinearEuler, v));
-    fly_runs(&jobs, engine)
+/// Flies the whole matrix, in report order, and case 2 on the Euler-angle
+/// rigid body (`nonlinear-euler`) for every variant, on `engine`: all of
+/// their flights are the tasks of one [`fly_batch`] call.
+pub fn fly_all(engine: Engine) -> Result<(Vec<PaperRun>, Vec<PaperRun>), RunError> {
+    let matrix = (1..=CASES.len()).flat_map(|c| {
+        PLANTS
+            .iter()
+            .flat_map(move |p| VARIANTS.iter().map(move |v| (c, *p, *v)))
+    });
+    let euler = VARIANTS.map(|v| (2, PlantKind::NonlinearEuler, v));
+    let jobs: Vec<(usize, PlantKind, Variant)> = matrix.chain(euler).collect();
+    let mut runs = fly_runs(&jobs, engine)?;
+    let euler_case2 = runs.split_off(runs.len() - euler.len());
+    Ok((runs, euler_case2))
 }
