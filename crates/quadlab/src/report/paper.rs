@@ -18,7 +18,7 @@ use crate::flight::Sensitivity;
 use crate::flight::trajectory_csv;
 use crate::flight::twin::{SENSITIVE_DEVIATION, TWIN_OFFSET};
 use crate::model::state::{STATE_NAMES, idx};
-use crate::scenario::presets::{PAPER_DT, PAPER_DURATION};
+use crate::scenario::presets::{PAPER_DT, PAPER_DURATION, PAPER_LOG_EVERY};
 use crate::sim::RunStatus;
 use crate::studies::paper::claims::{TIME_TOLERANCE, VALUE_TOLERANCE};
 use crate::studies::paper::cost::{
@@ -400,13 +400,15 @@ pub enum CsvRate {
     Full,
 }
 
+/// The paper presets' log period (s).
+const LOG_PERIOD: f64 = PAPER_DT * PAPER_LOG_EVERY as f64;
+
 /// Writes the reproduction `study` under `dir`: the figures (SVG and PNG),
 /// one trajectory CSV per flight at `rate`, `metrics.json`, `report.md`
 /// and `report.html`. Returns the files written.
 pub fn write(dir: &Path, study: &PaperStudy, rate: CsvRate) -> Result<Vec<PathBuf>, ReportError> {
-    let log_period = PAPER_DT * 50.0;
     let csv_every = match rate {
-        CsvRate::Figures => ((1.0 / CSV_RATE_HZ) / log_period).round().max(1.0) as usize,
+        CsvRate::Figures => ((1.0 / CSV_RATE_HZ) / LOG_PERIOD).round().max(1.0) as usize,
         CsvRate::Full => 1,
     };
     let PaperStudy {
@@ -472,7 +474,6 @@ fn metrics_json(
         euler_case2,
         margins,
     } = study;
-    let log_period = PAPER_DT * 50.0;
     let mut records = Vec::new();
     for r in runs.iter().chain(euler_case2) {
         records.push(RunRecord {
@@ -496,8 +497,8 @@ fn metrics_json(
             "dt": PAPER_DT,
             "control_period": PAPER_DT,
             "duration": PAPER_DURATION,
-            "log_period": log_period,
-            "csv_period": log_period * csv_every as f64,
+            "log_period": LOG_PERIOD,
+            "csv_period": LOG_PERIOD * csv_every as f64,
             "params": params,
             "pid": CascadeOptions::default(),
             "lqr": LqrOptions::default(),

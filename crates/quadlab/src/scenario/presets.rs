@@ -58,6 +58,8 @@ pub const ROBUSTNESS_PRESETS: [(&str, &str); 4] = [
 pub const PAPER_DT: f64 = 2e-5;
 /// Duration of the paper presets (s).
 pub const PAPER_DURATION: f64 = 15.0;
+/// Plant steps between logged samples of the paper presets (1 kHz).
+pub const PAPER_LOG_EVERY: usize = 50;
 /// Altitude reference of every paper case (m).
 pub const PAPER_Z_REF: f64 = 0.45;
 /// Yaw reference of case 3 (rad).
@@ -113,7 +115,7 @@ pub fn preset(name: &str) -> Option<Scenario> {
             dt: PAPER_DT,
             control_period: PAPER_DT,
             duration: PAPER_DURATION,
-            log_every: 50,
+            log_every: PAPER_LOG_EVERY,
             bounds: Bounds::default(),
         },
         reference: reference.holding(&x0),

@@ -584,8 +584,8 @@ where
 }
 
 /// The lanes active before (`was`) and not now (`now`) record what they
-/// stopped with: the reference of the last control update and, unless a
-/// step has not begun since, their state in `s`.
+/// stopped with: the reference of the last control update and, if a step
+/// has begun since their state was last recorded, their state in `s`.
 #[inline(always)]
 fn settle<const N: usize, const L: usize, P, R>(
     rec: &mut [Record; L],

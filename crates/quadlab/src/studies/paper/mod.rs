@@ -116,8 +116,9 @@ fn feedback<T>(v: Option<T>) -> Result<T, StudyError> {
 /// study) and checks every claim.
 ///
 /// The flights (the matrix and the Euler-angle case 2, one call of
-/// [`crate::flight::batch::fly_batch`]) run beside the designs, the sampled-data checks and the margins,
-/// so no thread waits at a barrier between them; every part is a
+/// [`crate::flight::batch::fly_batch`]) run beside the designs, the
+/// sampled-data checks and the margins, so no thread waits at a barrier
+/// between them; every part is a
 /// deterministic function of the parameters, so the study is the same
 /// whatever the scheduling.
 pub fn run(engine: Engine) -> Result<PaperStudy, StudyError> {
