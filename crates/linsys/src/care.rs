@@ -24,42 +24,56 @@
 //! 3. `P` solves `(W + J) [I; P] = 0` (the stable invariant subspace is the
 //!    kernel of `sign(H) + I`). First by its second block row alone,
 //!    `W₂₂ P = I − W₂₁` with the symmetric `W₂₂ = −sign(H)₁₂` (Cholesky of
-//!    `±W₂₂`, `n×n`, when it is definite); if that is not possible or its residual is not at
-//!    rounding level, by Householder QR least squares on the whole
+//!    `±W₂₂`, `n×n`, when it is definite); if that is not possible or its
+//!    relative residual is above 1e-10 (from there step 4 reaches rounding
+//!    level either way), by Householder QR least squares on the whole
 //!    overdetermined consistent `2n×n` system, keeping the better of the two.
 //!    `P` is then symmetrized.
 //! 4. If the relative residual is not yet at rounding level, Newton–Kleinman
 //!    steps (D. L. Kleinman, "On an iterative technique for Riccati equation
 //!    computations", *IEEE TAC* 13, 1968) in correction form
-//!    `(Ã − G P)ᵀ Δ + Δ (Ã − G P) = −Res(P)` are applied, each a Lyapunov
-//!    solve by Bartels–Stewart, while the residual keeps improving.
+//!    `(Ã − G P)ᵀ Δ + Δ (Ã − G P) = −Res(P)` are applied while the residual
+//!    keeps improving. Each is a Lyapunov solve by the sign function of the
+//!    closed loop, stopped at the few digits a correction needs and checked
+//!    by its own residual ([`super::lyapunov_sign`]), or by Bartels–Stewart
+//!    where that check fails.
 //!
 //! Before the sign iteration the problem is scaled, `P = s Y` with
 //! `s = √(‖Q̃‖/‖G‖)`, so that the `G` and `Q̃` blocks of the Hamiltonian have
 //! equal norm.
-
-use std::cell::RefCell;
 
 use nalgebra::DMatrix;
 
 use super::decouple::solve_split_or_whole;
 use super::dense::{SymInvWork, sym_neg_inverse_in_place};
 use super::error::LinalgError;
-use super::lyapunov::{ContinuousLyapunov, rel};
-use super::refine::{ACCEPT_TOL, REFINE_TARGET, refine};
+use super::lyapunov::{lyap_unchecked, rel};
+use super::lyapunov_sign::stable_lyapunov_by_sign;
+use super::refine::{ACCEPT_TOL, refine};
 use super::solution::RiccatiSolution;
 use super::validate::{
     RiccatiInputs, cholesky_lower, eliminate_cross_term, riccati_inputs, solve_lower_in_place,
     solve_lower_tr_in_place, symmetrize,
 };
 
-/// A Newton–Kleinman step whose closed loop `A − G P` differs from the
-/// last one factored by at most this (relative, Frobenius) reuses its
-/// Schur form (see `solve_whole`): `√ε`. The correction from the reused
-/// form is then off by about `√ε` (times the equation's condition) of
-/// itself, so the step still removes all but that fraction of the error it
-/// aims at; at the floor the corrections are rounding-sized anyway.
-const REUSE_TOL: f64 = 1.490_116_119_384_765_6e-8;
+/// The Lyapunov solves of the Newton–Kleinman steps stop once their sign
+/// iteration changes by at most this (relative): the correction is then
+/// accurate to about its square, 1e-4, and the step removes all but that
+/// fraction of the residual it aims at. (1e-3, one more iteration, ended
+/// with the same residuals on 256 random CAREs of 1–40 states.)
+const CORRECTION_TOL: f64 = 1e-2;
+/// At most this many sign iterations per correction (with the scaling, a
+/// stable closed loop takes 5–10; more means eigenvalues near the
+/// imaginary axis, and Bartels–Stewart takes over).
+const MAX_CORRECTION_ITERATIONS: usize = 30;
+
+/// A `P` from the fast block solve whose relative residual is at most this
+/// is kept without the least-squares solve: from there one or two
+/// Newton–Kleinman steps reach the rounding floor, which depends on the
+/// equation, not on the start (a dense 12-state CARE: 6.7e-14 → 6.1e-16 in
+/// one step). Above it the least-squares solve is tried as well, and the
+/// better start kept.
+const FAST_ENOUGH: f64 = 1e-10;
 
 /// Maximum number of sign-function iterations.
 const MAX_SIGN_ITERATIONS: usize = 100;
@@ -202,14 +216,15 @@ fn solve_whole(
         p
     };
     // Fast n×n solve for P; the 2n×n least-squares solve when that is not
-    // possible or not accurate to rounding level.
+    // possible or not accurate enough for the Newton–Kleinman steps to take
+    // it to rounding level.
     let fast = y_from_block(&w, dim).map(|y| {
         let p = to_p(y);
         let r = care_residual(a, b, inp, n, &p);
         (p, r)
     });
     let (p, best) = match fast {
-        Some((p, r)) if r.rel <= REFINE_TARGET => (p, r),
+        Some((p, r)) if r.rel <= FAST_ENOUGH => (p, r),
         fast => {
             let p = to_p(y_least_squares(&w, dim)?);
             let r = care_residual(a, b, inp, n, &p);
@@ -222,29 +237,19 @@ fn solve_whole(
     if !best.rel.is_finite() {
         return Err(LinalgError::NotStabilizable);
     }
-    // Each Newton–Kleinman step solves a Lyapunov equation with the closed
-    // loop of the current P. Once P has settled that closed loop moves by
-    // rounding-level amounts between steps: a step whose operator is
-    // within REUSE_TOL (relative) of the last one factored reuses that
-    // Schur form, the correction changing only at the order of REUSE_TOL
-    // times itself.
-    let factored: RefCell<Option<(DMatrix<f64>, ContinuousLyapunov)>> = RefCell::new(None);
+    // Each Newton–Kleinman step solves `Acᵀ Δ + Δ Ac = −Res(P)` with the
+    // closed loop `Ac = Ã − G P` of the current P: by the sign function, to
+    // the accuracy a correction needs (`lyapunov_sign`), or, where that
+    // does not settle on a stable Ac (a P still far from the solution), by
+    // Bartels–Stewart.
     let (p, best, steps) = refine(
         p,
         best,
         MAX_REFINE,
         |p, best| {
-            let op = (&at - &g * p).transpose();
-            let mut factored = factored.borrow_mut();
-            let reuse = factored
-                .as_ref()
-                .is_some_and(|(old, _)| (&op - old).norm() <= REUSE_TOL * old.norm());
-            if !reuse {
-                let lyap = ContinuousLyapunov::new(&op).ok()?;
-                *factored = Some((op, lyap));
-            }
-            let (_, lyap) = factored.as_ref()?;
-            lyap.solve(&(-&best.res)).ok()
+            let ac = &at - &g * p;
+            stable_lyapunov_by_sign(&ac, &best.res, CORRECTION_TOL, MAX_CORRECTION_ITERATIONS)
+                .or_else(|| lyap_unchecked(&ac.transpose(), &(-&best.res)).ok())
         },
         |p| Ok(care_residual(a, b, inp, n, p)),
     );

@@ -12,6 +12,8 @@
 //! baseline build's time at n = 192 and 0.70× at 600 (the Hamiltonians of the
 //! 96- and 300-state systems), 0.75× at n = 24. (An AVX2+FMA variant, which
 //! changes the bits, had measured no faster at n = 24 and was dropped.)
+//! Gauss–Jordan ([`invert_in_place`]) is compiled the same way. Both update
+//! their columns in whole chunks of [`CHUNK`] rows ([`sub_scaled`]).
 
 use nalgebra::DMatrix;
 
@@ -77,9 +79,27 @@ pub(crate) fn invert_in_place(
     perm: &mut [usize],
 ) -> Option<f64> {
     debug_assert_eq!(a.len(), n * n);
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, the only feature the function enables.
+        return unsafe { gauss_jordan_avx2(a, n, col, perm) };
+    }
     gauss_jordan(a, n, col, perm)
 }
 
+/// [`gauss_jordan`] compiled for AVX2 (no fused multiply-adds: the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn gauss_jordan_avx2(
+    a: &mut [f64],
+    n: usize,
+    col: &mut [f64],
+    perm: &mut [usize],
+) -> Option<f64> {
+    gauss_jordan(a, n, col, perm)
+}
+
+#[inline(always)]
 fn gauss_jordan(a: &mut [f64], n: usize, col: &mut [f64], perm: &mut [usize]) -> Option<f64> {
     let col = &mut col[..n];
     let mut logdet = 0.0;
@@ -122,9 +142,7 @@ fn gauss_jordan(a: &mut [f64], n: usize, col: &mut [f64], perm: &mut [usize]) ->
             let cj = &mut a[j * n..(j + 1) * n];
             let f = cj[k];
             if f != 0.0 {
-                for (x, c) in cj.iter_mut().zip(col.iter()) {
-                    *x -= c * f;
-                }
+                sub_scaled(cj, col, f);
             }
         }
     }
@@ -265,11 +283,10 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
                 // A −= c cᵀ/d on the upper triangle.
                 for j in 0..n {
                     let f = up[j];
+                    // x − c·0 would turn a −0 into +0: such columns are left.
                     if f != 0.0 {
-                        let colj = &mut a[j * n..j * n + j + 1];
-                        for (x, c) in colj.iter_mut().zip(cp.iter()) {
-                            *x -= c * f;
-                        }
+                        let rows = chunked_rows(j, n);
+                        sub_scaled(&mut a[j * n..j * n + rows], &cp[..rows], f);
                     }
                 }
                 up[p] = -inv;
@@ -294,11 +311,12 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
                 }
                 // A −= [c_p c_r] D⁻¹ [c_p c_r]ᵀ on the upper triangle.
                 for j in 0..n {
-                    let (fp, fr) = (up[j], ur[j]);
-                    let colj = &mut a[j * n..j * n + j + 1];
-                    for ((x, c1), c2) in colj.iter_mut().zip(cp.iter()).zip(cr.iter()) {
-                        *x -= c1 * fp + c2 * fr;
-                    }
+                    let rows = chunked_rows(j, n);
+                    sub_scaled_pair(
+                        &mut a[j * n..j * n + rows],
+                        (&cp[..rows], &cr[..rows]),
+                        (up[j], ur[j]),
+                    );
                 }
                 up[p] = -e00;
                 up[r] = -e01;
@@ -324,6 +342,75 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
     // non-finite norm of the result.
     let logdet = acc + mant.ln();
     logdet.is_finite().then_some(logdet)
+}
+
+/// Rows per chunk of the column updates of the sweep and of Gauss–Jordan:
+/// two AVX2 registers.
+const CHUNK: usize = 8;
+
+/// The rows of column `j` the sweep updates: its upper triangle (rows
+/// `0..=j`) rounded up to whole [`CHUNK`]s, at most `n`. The rows below the
+/// diagonal are scratch (nothing reads them before the sweep's final
+/// mirror overwrites them), so updating them changes nothing in the result
+/// and makes every column update a run of whole chunks: a column's loop
+/// over its 1–23 rows (at n = 24, the CARE's Hamiltonian of 12 states) had
+/// spent most of its time in its scalar tail. Each entry of the triangle
+/// gets the same operation as before, hence the same bits.
+#[inline(always)]
+fn chunked_rows(j: usize, n: usize) -> usize {
+    // `CHUNK` is a power of two: the round-up is a mask, not a division.
+    ((j + CHUNK) & !(CHUNK - 1)).min(n)
+}
+
+/// `x ← x − c·f` elementwise, [`CHUNK`] rows at a time. Each chunk is
+/// loaded into a local before it is stored, which makes it one vector
+/// operation per register (in place, the compiler had made it one scalar
+/// operation per entry).
+#[inline(always)]
+fn sub_scaled(x: &mut [f64], c: &[f64], f: f64) {
+    let mut xs = x.chunks_exact_mut(CHUNK);
+    let mut cs = c.chunks_exact(CHUNK);
+    for (xk, ck) in (&mut xs).zip(&mut cs) {
+        // `chunks_exact` gives whole chunks: the conversions cannot fail.
+        if let (Ok(xk), Ok(ck)) = (
+            <&mut [f64; CHUNK]>::try_from(xk),
+            <&[f64; CHUNK]>::try_from(ck),
+        ) {
+            let mut v = *xk;
+            for l in 0..CHUNK {
+                v[l] -= ck[l] * f;
+            }
+            *xk = v;
+        }
+    }
+    for (x, c) in xs.into_remainder().iter_mut().zip(cs.remainder()) {
+        *x -= c * f;
+    }
+}
+
+/// `x ← x − (c₁·f₁ + c₂·f₂)` elementwise, [`CHUNK`] rows at a time (as
+/// [`sub_scaled`]).
+#[inline(always)]
+fn sub_scaled_pair(x: &mut [f64], (c1, c2): (&[f64], &[f64]), (f1, f2): (f64, f64)) {
+    let mut xs = x.chunks_exact_mut(CHUNK);
+    let (mut c1s, mut c2s) = (c1.chunks_exact(CHUNK), c2.chunks_exact(CHUNK));
+    for ((xk, ak), bk) in (&mut xs).zip(&mut c1s).zip(&mut c2s) {
+        if let (Ok(xk), Ok(ak), Ok(bk)) = (
+            <&mut [f64; CHUNK]>::try_from(xk),
+            <&[f64; CHUNK]>::try_from(ak),
+            <&[f64; CHUNK]>::try_from(bk),
+        ) {
+            let mut v = *xk;
+            for l in 0..CHUNK {
+                v[l] -= ak[l] * f1 + bk[l] * f2;
+            }
+            *xk = v;
+        }
+    }
+    let tail = c1s.remainder().iter().zip(c2s.remainder());
+    for (x, (a, b)) in xs.into_remainder().iter_mut().zip(tail) {
+        *x -= a * f1 + b * f2;
+    }
 }
 
 #[derive(Clone, Copy)]
@@ -396,6 +483,21 @@ mod tests {
         let id = &m * &a;
         assert!((id - DMatrix::identity(n, n)).norm() < 1e-12);
         assert!((logdet - m.determinant().abs().ln()).abs() < 1e-12);
+    }
+
+    /// Gauss–Jordan compiled for AVX2 (where the CPU has it) has the
+    /// baseline build's bits, as the sweep below.
+    #[test]
+    fn gauss_jordan_has_the_same_bits_on_any_cpu() {
+        for (n, seed) in [(1, 3), (7, 5), (12, 7), (24, 9), (61, 11)] {
+            let a = crate::test_matrices::xorshift_matrix(n, n, seed);
+            let (mut x, mut y) = (a.clone(), a);
+            let (mut col, mut perm) = (vec![0.0; n], vec![0; n]);
+            let dx = invert_in_place(x.as_mut_slice(), n, &mut col, &mut perm);
+            let dy = gauss_jordan(y.as_mut_slice(), n, &mut col, &mut perm);
+            assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {n}");
+            assert!(crate::test_matrices::same_bits(&x, &y), "n = {n}");
+        }
     }
 
     #[test]

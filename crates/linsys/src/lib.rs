@@ -39,6 +39,7 @@ mod error;
 mod expm;
 mod hessenberg;
 mod lyapunov;
+mod lyapunov_sign;
 pub mod margins;
 mod phi1;
 mod quasi_triangular;

@@ -119,36 +119,17 @@ fn small_solve(m: &mut [f64; 16], b: &mut [f64; 4], k: usize, scale: f64) -> boo
     true
 }
 
-/// `A X + X Aᵀ = Q` without input checks.
+/// `A X + X Aᵀ = Q` without input checks (`A` square and finite: the
+/// caller checks).
 pub(crate) fn lyap_unchecked(
     a: &DMatrix<f64>,
     q: &DMatrix<f64>,
 ) -> Result<DMatrix<f64>, LinalgError> {
-    ContinuousLyapunov::new(a)?.solve(q)
-}
-
-/// `A X + X Aᵀ = Q` for one `A` and any `Q`: the real Schur form of `A`
-/// (Bartels–Stewart), taken once.
-pub(crate) struct ContinuousLyapunov {
-    u: DMatrix<f64>,
-    t: DMatrix<f64>,
-}
-
-impl ContinuousLyapunov {
-    /// The Schur form of `a` (square and finite: the caller checks).
-    pub(crate) fn new(a: &DMatrix<f64>) -> Result<Self, LinalgError> {
-        let (u, t) = if a.nrows() == 0 {
-            (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
-        } else {
-            real_schur(a)?
-        };
-        Ok(Self { u, t })
+    if a.nrows() == 0 {
+        return Ok(DMatrix::zeros(0, 0));
     }
-
-    /// `X` for this `A` and `q` (`n×n`).
-    pub(crate) fn solve(&self, q: &DMatrix<f64>) -> Result<DMatrix<f64>, LinalgError> {
-        lyap_in_schur_form(&self.u, &self.t, q)
-    }
+    let (u, t) = real_schur(a)?;
+    lyap_in_schur_form(&u, &t, q)
 }
 
 /// `A X + X Aᵀ = Q` with `A = U T Uᵀ`.
