@@ -60,7 +60,8 @@ use super::validate::{
 /// iteration changes by at most this (relative): the correction is then
 /// accurate to about its square, 1e-4, and the step removes all but that
 /// fraction of the residual it aims at. (1e-3, one more iteration, ended
-/// with the same residuals on 256 random CAREs of 1–40 states.)
+/// with the same residuals on the 256 solvable of 270 random CAREs of 1–40
+/// states.)
 const CORRECTION_TOL: f64 = 1e-2;
 /// At most this many sign iterations per correction (with the scaling, a
 /// stable closed loop takes 5–10; more means eigenvalues near the
@@ -70,7 +71,7 @@ const MAX_CORRECTION_ITERATIONS: usize = 30;
 /// A `P` from the fast block solve whose relative residual is at most this
 /// is kept without the least-squares solve: from there one or two
 /// Newton–Kleinman steps reach the rounding floor, which depends on the
-/// equation, not on the start (a dense 12-state CARE: 6.7e-14 → 6.1e-16 in
+/// equation, not on the start (a dense 12-state CARE: 6.7e-14 → 5.5e-16 in
 /// one step). Above it the least-squares solve is tried as well, and the
 /// better start kept.
 const FAST_ENOUGH: f64 = 1e-10;

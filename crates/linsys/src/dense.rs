@@ -13,7 +13,8 @@
 //! 96- and 300-state systems), 0.75× at n = 24. (An AVX2+FMA variant, which
 //! changes the bits, had measured no faster at n = 24 and was dropped.)
 //! Gauss–Jordan ([`invert_in_place`]) is compiled the same way. Both update
-//! their columns in whole chunks of [`CHUNK`] rows ([`sub_scaled`]).
+//! their columns [`CHUNK`] rows at a time ([`sub_scaled`]; the sweep's in
+//! whole chunks, Gauss–Jordan's with a scalar tail of `n mod 8` rows).
 
 use nalgebra::DMatrix;
 
@@ -187,8 +188,9 @@ impl SymInvWork {
 
 /// Overwrites the symmetric column-major `n×n` matrix `a` by `−a⁻¹`, by the
 /// symmetric Gauss–Jordan *sweep* (principal pivot transform) with
-/// Bunch–Kaufman 1×1/2×2 diagonal pivoting. Only the upper triangle of `a` is
-/// read; on return both triangles hold the (exactly symmetric) result.
+/// Bunch–Kaufman 1×1/2×2 diagonal pivoting. Only the values of the upper
+/// triangle of `a` matter (the lower one is scratch until the end); on
+/// return both triangles hold the (exactly symmetric) result.
 ///
 /// Sweeping pivot block `p` maps `[[D, Bᵀ], [B, C]]` to
 /// `[[−D⁻¹, D⁻¹Bᵀ], [B D⁻¹, C − B D⁻¹ Bᵀ]]`; sweeps commute, no row or
@@ -283,7 +285,8 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
                 // A −= c cᵀ/d on the upper triangle.
                 for j in 0..n {
                     let f = up[j];
-                    // x − c·0 would turn a −0 into +0: such columns are left.
+                    // Skipped, as before: x − c·0 would change bits (a −0
+                    // becomes +0 where c < 0, and a non-finite c gives NaN).
                     if f != 0.0 {
                         let rows = chunked_rows(j, n);
                         sub_scaled(&mut a[j * n..j * n + rows], &cp[..rows], f);
@@ -353,7 +356,7 @@ const CHUNK: usize = 8;
 /// diagonal are scratch (nothing reads them before the sweep's final
 /// mirror overwrites them), so updating them changes nothing in the result
 /// and makes every column update a run of whole chunks: a column's loop
-/// over its 1–23 rows (at n = 24, the CARE's Hamiltonian of 12 states) had
+/// over its 1–24 rows (at n = 24, the CARE's Hamiltonian of 12 states) had
 /// spent most of its time in its scalar tail. Each entry of the triangle
 /// gets the same operation as before, hence the same bits.
 #[inline(always)]
@@ -368,6 +371,7 @@ fn chunked_rows(j: usize, n: usize) -> usize {
 /// operation per entry).
 #[inline(always)]
 fn sub_scaled(x: &mut [f64], c: &[f64], f: f64) {
+    debug_assert_eq!(x.len(), c.len());
     let mut xs = x.chunks_exact_mut(CHUNK);
     let mut cs = c.chunks_exact(CHUNK);
     for (xk, ck) in (&mut xs).zip(&mut cs) {
@@ -392,6 +396,7 @@ fn sub_scaled(x: &mut [f64], c: &[f64], f: f64) {
 /// [`sub_scaled`]).
 #[inline(always)]
 fn sub_scaled_pair(x: &mut [f64], (c1, c2): (&[f64], &[f64]), (f1, f2): (f64, f64)) {
+    debug_assert!(x.len() == c1.len() && x.len() == c2.len());
     let mut xs = x.chunks_exact_mut(CHUNK);
     let (mut c1s, mut c2s) = (c1.chunks_exact(CHUNK), c2.chunks_exact(CHUNK));
     for ((xk, ak), bk) in (&mut xs).zip(&mut c1s).zip(&mut c2s) {
@@ -533,6 +538,31 @@ mod tests {
             assert!((id - DMatrix::identity(n, n)).norm() < 1e-11, "n={n}");
             assert_eq!(a, a.transpose());
             assert!((logdet - m.determinant().abs().ln()).abs() < 1e-10, "n={n}");
+        }
+    }
+
+    /// The lower triangle is scratch: filled with NaN, the result has the
+    /// bits of the symmetric input's (sizes below, at and across the
+    /// updates' chunks of 8 rows; indefinite, so 2×2 pivots occur).
+    #[test]
+    fn symmetric_sweep_reads_only_the_upper_triangle() {
+        for (n, seed) in [(3, 21), (8, 23), (13, 25), (24, 27), (31, 29)] {
+            let a = crate::test_matrices::xorshift_matrix(n, n, seed);
+            let mut sym = &a + a.transpose();
+            for i in 0..n / 2 {
+                sym[(i, i)] = 0.0;
+            }
+            let mut upper = sym.clone();
+            for j in 0..n {
+                for i in j + 1..n {
+                    upper[(i, j)] = f64::NAN;
+                }
+            }
+            let mut w = SymInvWork::new(n);
+            let dx = sym_neg_inverse_in_place(sym.as_mut_slice(), n, &mut w);
+            let dy = sym_neg_inverse_in_place(upper.as_mut_slice(), n, &mut w);
+            assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {n}");
+            assert!(crate::test_matrices::same_bits(&sym, &upper), "n = {n}");
         }
     }
 

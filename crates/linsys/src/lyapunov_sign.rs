@@ -44,7 +44,9 @@ const SCALING_OFF: f64 = 1e-2;
 /// `‖FᵀX + XF + C‖_F / ‖C‖_F` is at most this. That residual is the part of
 /// the next Riccati residual a Newton correction leaves (the linear term,
 /// `L(X̃) + C` for the Lyapunov operator `L`), so an accepted correction
-/// lowers the Riccati residual a hundredfold at least. It also rejects the
+/// lowers the Riccati residual a hundredfold at least, up to the step's
+/// quadratic term `X̃ G X̃` (of the order of the residual squared). It also
+/// rejects the
 /// solution of another equation the iteration finds when `F` is not
 /// stable (it settles on a sign with `+1`s).
 const ACCEPT: f64 = 1e-2;
