@@ -34,17 +34,33 @@ pub(crate) const BLOCKED_ORDER: usize = 32;
 /// which leaves the small loops quadlab reports the same bits as before.
 /// The two sum in different orders: the results agree to rounding.
 pub(crate) fn product(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
-    let (m, k, n) = (a.nrows(), a.ncols(), b.ncols());
+    let (m, k) = (a.nrows(), a.ncols());
     assert_eq!(k, b.nrows(), "product: inner dimensions differ");
     if m < BLOCKED_ORDER {
         return a * b;
     }
+    faer_product(a, false, b)
+}
+
+/// `aᵀ b` (with `transpose_a`) or `a b` by faer's gemm at any size
+/// (single-threaded); [`product`] from [`BLOCKED_ORDER`] rows on. At 12
+/// rows it takes about 0.4× the instructions of nalgebra's
+/// (`matrixmultiply`), for callers without bits to keep
+/// ([`super::lyapunov_sign`]).
+pub(crate) fn faer_product(a: &DMatrix<f64>, transpose_a: bool, b: &DMatrix<f64>) -> DMatrix<f64> {
+    let a_ref = faer::MatRef::from_column_major_slice(a.as_slice(), a.nrows(), a.ncols());
+    let a_ref = if transpose_a {
+        a_ref.transpose()
+    } else {
+        a_ref
+    };
+    let (m, n) = (a_ref.nrows(), b.ncols());
     let mut c = DMatrix::<f64>::zeros(m, n);
     faer::linalg::matmul::matmul(
         faer::MatMut::from_column_major_slice_mut(c.as_mut_slice(), m, n),
         faer::Accum::Replace,
-        faer::MatRef::from_column_major_slice(a.as_slice(), m, k),
-        faer::MatRef::from_column_major_slice(b.as_slice(), k, n),
+        a_ref,
+        faer::MatRef::from_column_major_slice(b.as_slice(), b.nrows(), n),
         1.0,
         faer::Par::Seq,
     );

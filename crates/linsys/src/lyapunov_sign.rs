@@ -33,7 +33,7 @@
 
 use nalgebra::DMatrix;
 
-use super::dense::{BLOCKED_ORDER, inverse, invert_in_place};
+use super::dense::{BLOCKED_ORDER, faer_product, inverse, invert_in_place};
 use super::validate::symmetrize;
 
 /// The relative change of `F` below which the scaling is switched off (the
@@ -53,7 +53,7 @@ const ACCEPT: f64 = 1e-2;
 
 /// Whether `x` solves `FᵀX + XF = −C` (`x` symmetric) to [`ACCEPT`].
 fn accurate(f: &DMatrix<f64>, x: &DMatrix<f64>, c: &DMatrix<f64>) -> bool {
-    let ftx = matmul(f, true, x);
+    let ftx = faer_product(f, true, x);
     let res = &ftx + ftx.transpose() + c;
     let r = res.norm();
     r.is_finite() && r <= ACCEPT * c.norm()
@@ -73,8 +73,8 @@ pub(crate) fn stable_lyapunov_by_sign(
     tol: f64,
     max_iterations: usize,
 ) -> Option<DMatrix<f64>> {
-    let (f0, c0) = (f, c);
-    let (mut f, mut c) = (f.clone(), c.clone());
+    // The iterates Fₖ and Cₖ.
+    let (mut fk, mut ck) = (f.clone(), c.clone());
     let mut scaling = true;
     let mut last_change = f64::INFINITY;
     let n = f.nrows();
@@ -83,14 +83,14 @@ pub(crate) fn stable_lyapunov_by_sign(
         // Below the blocked kernels' order, Gauss–Jordan in place (nalgebra's
         // LU-based inverse took about twice its instructions at 12 states).
         let fi = if n < BLOCKED_ORDER {
-            let mut m = f.clone();
+            let mut m = fk.clone();
             invert_in_place(m.as_mut_slice(), n, &mut col, &mut perm)?;
             m
         } else {
-            inverse(f.clone())?
+            inverse(fk.clone())?
         };
         let mu = if scaling {
-            (fi.norm() / f.norm()).sqrt()
+            (fi.norm() / fk.norm()).sqrt()
         } else {
             1.0
         };
@@ -99,10 +99,10 @@ pub(crate) fn stable_lyapunov_by_sign(
         }
         // Cₖ₊₁ = (μCₖ + Fₖ⁻ᵀ Cₖ Fₖ⁻¹/μ)/2 and Fₖ₊₁ in place, with the
         // change of F in the same pass.
-        let fic = matmul(&fi, true, &matmul(&c, false, &fi));
-        c.zip_apply(&fic, |x, y| *x = (*x * mu + y / mu) * 0.5);
+        let fic = faer_product(&fi, true, &faer_product(&ck, false, &fi));
+        ck.zip_apply(&fic, |x, y| *x = (*x * mu + y / mu) * 0.5);
         let (mut diff2, mut norm2) = (0.0, 0.0);
-        f.zip_apply(&fi, |x, y| {
+        fk.zip_apply(&fi, |x, y| {
             let new = (*x * mu + y / mu) * 0.5;
             diff2 += (new - *x) * (new - *x);
             norm2 += new * new;
@@ -116,31 +116,13 @@ pub(crate) fn stable_lyapunov_by_sign(
             scaling = false;
         }
         if change <= tol || (change >= last_change && last_change <= 1e-6) {
-            let mut x = c * 0.5;
+            let mut x = ck * 0.5;
             symmetrize(&mut x);
-            return accurate(f0, &x, c0).then_some(x);
+            return accurate(f, &x, c).then_some(x);
         }
         last_change = change;
     }
     None
-}
-
-/// `aᵀ b` (with `transpose_a`) or `a b`, by faer's kernels: at 12 states
-/// about 0.4× the instructions of nalgebra's (`matrixmultiply`).
-fn matmul(a: &DMatrix<f64>, transpose_a: bool, b: &DMatrix<f64>) -> DMatrix<f64> {
-    let (m, k) = a.shape();
-    let a = faer::MatRef::from_column_major_slice(a.as_slice(), m, k);
-    let a = if transpose_a { a.transpose() } else { a };
-    let mut c = DMatrix::<f64>::zeros(a.nrows(), b.ncols());
-    faer::linalg::matmul::matmul(
-        faer::MatMut::from_column_major_slice_mut(c.as_mut_slice(), a.nrows(), b.ncols()),
-        faer::Accum::Replace,
-        a,
-        faer::MatRef::from_column_major_slice(b.as_slice(), b.nrows(), b.ncols()),
-        1.0,
-        faer::Par::Seq,
-    );
-    c
 }
 
 #[cfg(test)]
