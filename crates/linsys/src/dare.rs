@@ -22,7 +22,7 @@ use nalgebra::DMatrix;
 
 use super::care::Residual;
 use super::decouple::solve_split_or_whole;
-use super::dense::invert_in_place;
+use super::dense::{GaussJordanWork, invert_in_place};
 use super::error::LinalgError;
 use super::lyapunov::{rel, stein_unchecked};
 use super::refine::{ACCEPT_TOL, refine};
@@ -229,8 +229,7 @@ fn doubling(
     let mut v1 = DMatrix::<f64>::zeros(n, n);
     let mut v2 = DMatrix::<f64>::zeros(n, n);
     let mut tmp = DMatrix::<f64>::zeros(n, n);
-    let mut col = vec![0.0; n];
-    let mut perm = vec![0usize; n];
+    let mut gj = GaussJordanWork::new(n);
     let a_scale = 1.0 + a.norm();
     for it in 1..=MAX_SDA_ITERATIONS {
         // W = I + G H, inverted in place.
@@ -238,7 +237,7 @@ fn doubling(
         for i in 0..n {
             w[(i, i)] += 1.0;
         }
-        invert_in_place(w.as_mut_slice(), n, &mut col, &mut perm).ok_or(
+        invert_in_place(w.as_mut_slice(), n, &mut gj).ok_or(
             LinalgError::EigenvaluesOnBoundary {
                 matrix: "symplectic pencil",
                 boundary: "unit circle",

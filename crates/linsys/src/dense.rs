@@ -12,9 +12,11 @@
 //! baseline build's time at n = 192 and 0.70× at 600 (the Hamiltonians of the
 //! 96- and 300-state systems), 0.75× at n = 24. (An AVX2+FMA variant, which
 //! changes the bits, had measured no faster at n = 24 and was dropped.)
-//! Gauss–Jordan ([`invert_in_place`]) is compiled the same way. Both update
-//! their columns [`CHUNK`] rows at a time ([`sub_scaled`]; the sweep's in
-//! whole chunks, Gauss–Jordan's with a scalar tail of `n mod 8` rows).
+//! (An AVX-512 variant, 2026-12-25, measured no faster at n = 24 on a
+//! Zen 5 VM.) Gauss–Jordan ([`invert_in_place`]) is compiled the same way.
+//! Both apply each pivot's rank-one update row block by row block
+//! ([`sub_outer`]: [`CHUNK`] rows across the columns, then a scalar tail of
+//! `n mod 8` rows).
 
 use nalgebra::DMatrix;
 
@@ -83,43 +85,50 @@ pub(crate) fn inverse(m: DMatrix<f64>) -> Option<DMatrix<f64>> {
     out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
+/// Scratch buffers of [`invert_in_place`] for matrices of order `n`.
+pub(crate) struct GaussJordanWork {
+    col: Vec<f64>,
+    row: Vec<f64>,
+    perm: Vec<usize>,
+}
+
+impl GaussJordanWork {
+    pub(crate) fn new(n: usize) -> Self {
+        GaussJordanWork {
+            col: vec![0.0; n],
+            row: vec![0.0; n],
+            perm: vec![0; n],
+        }
+    }
+}
+
 /// Inverts the column-major `n×n` matrix `a` in place by Gauss–Jordan
 /// elimination with partial (row) pivoting.
 ///
-/// `col` (length `n`) and `perm` (length `n`) are scratch buffers. Returns
-/// `Σ ln|pivot| = ln|det a|` (never overflows, unlike the determinant), or
-/// `None` if a pivot is zero or the result is not finite.
-pub(crate) fn invert_in_place(
-    a: &mut [f64],
-    n: usize,
-    col: &mut [f64],
-    perm: &mut [usize],
-) -> Option<f64> {
+/// Returns `None` if a pivot is zero or not finite (`a` is then partly
+/// overwritten). Entries that overflow are not detected here: the callers
+/// see them in their norms or residuals.
+pub(crate) fn invert_in_place(a: &mut [f64], n: usize, w: &mut GaussJordanWork) -> Option<()> {
     debug_assert_eq!(a.len(), n * n);
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, the only feature the function enables.
-        return unsafe { gauss_jordan_avx2(a, n, col, perm) };
+        return unsafe { gauss_jordan_avx2(a, n, w) };
     }
-    gauss_jordan(a, n, col, perm)
+    gauss_jordan(a, n, w)
 }
 
 /// [`gauss_jordan`] compiled for AVX2 (no fused multiply-adds: the same bits).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn gauss_jordan_avx2(
-    a: &mut [f64],
-    n: usize,
-    col: &mut [f64],
-    perm: &mut [usize],
-) -> Option<f64> {
-    gauss_jordan(a, n, col, perm)
+unsafe fn gauss_jordan_avx2(a: &mut [f64], n: usize, w: &mut GaussJordanWork) -> Option<()> {
+    gauss_jordan(a, n, w)
 }
 
 #[inline(always)]
-fn gauss_jordan(a: &mut [f64], n: usize, col: &mut [f64], perm: &mut [usize]) -> Option<f64> {
-    let col = &mut col[..n];
-    let mut logdet = 0.0;
+fn gauss_jordan(a: &mut [f64], n: usize, w: &mut GaussJordanWork) -> Option<()> {
+    let GaussJordanWork { col, row, perm } = w;
+    let (col, row, perm) = (&mut col[..n], &mut row[..n], &mut perm[..n]);
     for k in 0..n {
         // Pivot search in column k, rows k..n.
         let ck = &a[k * n..(k + 1) * n];
@@ -141,27 +150,25 @@ fn gauss_jordan(a: &mut [f64], n: usize, col: &mut [f64], perm: &mut [usize]) ->
             }
         }
         let pivot = a[k + k * n];
-        logdet += pivot.abs().ln();
         let inv = 1.0 / pivot;
-        // Multipliers (column k without the pivot), then scale row k.
+        // Multipliers (column k without the pivot); row k scaled, kept in
+        // `row` as the update's factors; column k becomes the unit column
+        // times `inv`.
         col.copy_from_slice(&a[k * n..(k + 1) * n]);
         col[k] = 0.0;
-        for j in 0..n {
+        for (j, r) in row.iter_mut().enumerate() {
             a[k + j * n] *= inv;
+            *r = a[k + j * n];
         }
         {
             let ck = &mut a[k * n..(k + 1) * n];
             ck.fill(0.0);
             ck[k] = inv;
         }
-        // Rank-one update A -= col · (row k)ᵀ; row k is untouched since col[k] = 0.
-        for j in 0..n {
-            let cj = &mut a[j * n..(j + 1) * n];
-            let f = cj[k];
-            if f != 0.0 {
-                sub_scaled(cj, col, f);
-            }
-        }
+        row[k] = inv;
+        // Rank-one update A −= col · rowᵀ; row k is left as it is since
+        // col[k] = 0.
+        sub_outer(a, n, col, row, Columns::All);
     }
     // Undo the row interchanges as column interchanges, in reverse order.
     for k in (0..n).rev() {
@@ -171,11 +178,7 @@ fn gauss_jordan(a: &mut [f64], n: usize, col: &mut [f64], perm: &mut [usize]) ->
             lo[k * n..(k + 1) * n].swap_with_slice(&mut hi[..n]);
         }
     }
-    if logdet.is_finite() {
-        Some(logdet)
-    } else {
-        None
-    }
+    Some(())
 }
 
 /// Bunch–Kaufman's pivot threshold `α = (1 + √17)/8` (bounds element growth).
@@ -299,18 +302,10 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
                     *u = c * inv;
                 }
                 // A −= c cᵀ/d on the upper triangle.
-                for j in 0..n {
-                    let f = up[j];
-                    // Skipped, as before: x − c·0 would change bits (a −0
-                    // becomes +0 where c < 0, and a non-finite c gives NaN).
-                    if f != 0.0 {
-                        let rows = chunked_rows(j, n);
-                        sub_scaled(&mut a[j * n..j * n + rows], &cp[..rows], f);
-                    }
-                }
+                sub_outer(a, n, cp, up, Columns::Upper);
                 up[p] = -inv;
                 scatter_column(a, n, p, up);
-                active.retain(|&i| i != p);
+                remove_sorted(active, p);
             }
             Pivot::Two(p, r) => {
                 // D = [[a, b], [b, c]]; with |b| dominant, D⁻¹ = (t/b)·[[c/b, −1], [−1, a/b]],
@@ -329,21 +324,15 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
                     ur[j] = e01 * cp[j] + e11 * cr[j];
                 }
                 // A −= [c_p c_r] D⁻¹ [c_p c_r]ᵀ on the upper triangle.
-                for j in 0..n {
-                    let rows = chunked_rows(j, n);
-                    sub_scaled_pair(
-                        &mut a[j * n..j * n + rows],
-                        (&cp[..rows], &cr[..rows]),
-                        (up[j], ur[j]),
-                    );
-                }
+                sub_outer_pair_upper(a, n, (cp, cr), (up, ur));
                 up[p] = -e00;
                 up[r] = -e01;
                 ur[p] = -e01;
                 ur[r] = -e11;
                 scatter_column(a, n, p, up);
                 scatter_column(a, n, r, ur);
-                active.retain(|&i| i != p && i != r);
+                remove_sorted(active, p);
+                remove_sorted(active, r);
             }
         }
         if !(1e-100..=1e100).contains(&mant) {
@@ -367,14 +356,155 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
 /// two AVX2 registers.
 const CHUNK: usize = 8;
 
-/// The rows of column `j` the sweep updates: its upper triangle (rows
-/// `0..=j`) rounded up to whole [`CHUNK`]s, at most `n`. The rows below the
-/// diagonal are scratch (nothing reads them before the sweep's final
-/// mirror overwrites them), so updating them changes nothing in the result
-/// and makes every column update a run of whole chunks: a column's loop
-/// over its 1–24 rows (at n = 24, the CARE's Hamiltonian of 12 states) had
-/// spent most of its time in its scalar tail. Each entry of the triangle
-/// gets the same operation as before, hence the same bits.
+/// The columns a rank-one update of [`sub_outer`] covers.
+#[derive(Clone, Copy)]
+enum Columns {
+    /// All of them (Gauss–Jordan).
+    All,
+    /// Those of the upper triangle (the symmetric sweep). Rows below the
+    /// diagonal next to it are updated too, as scratch, so that every
+    /// update is a whole chunk: nothing reads them before the sweep's final
+    /// mirror overwrites them.
+    Upper,
+}
+
+impl Columns {
+    /// The first column the row block from row `r0` covers.
+    #[inline(always)]
+    fn first(self, r0: usize) -> usize {
+        match self {
+            Columns::All => 0,
+            Columns::Upper => r0,
+        }
+    }
+
+    /// The rows of column `j` a column-by-column update covers.
+    #[inline(always)]
+    fn rows(self, j: usize, n: usize) -> usize {
+        match self {
+            Columns::All => n,
+            Columns::Upper => chunked_rows(j, n),
+        }
+    }
+}
+
+/// Up to this order [`sub_outer`] goes row block by row block, above it
+/// column by column. Row blocks cost about 17 instructions a chunk (AVX2),
+/// one column's setup about 38 and its chunks 11 each, so they pay where
+/// the columns are short: at n = 24 (the Hamiltonian of 12 states) the
+/// sweeps took 0.73× the instructions, at n = 192 (96 states) they took
+/// 1.2× the time.
+const ROW_BLOCKS_UP_TO: usize = 64;
+
+/// `A ← A − c fᵀ` on the columns `cols` of the column-major `n×n` `a`: up
+/// to [`ROW_BLOCKS_UP_TO`] by [`sub_outer_by_row_blocks`], above it by
+/// [`sub_outer_by_columns`]. Both give each entry the same operation,
+/// `x − c·f`, hence the same bits, and cover the same rows below the
+/// diagonal of [`Columns::Upper`].
+///
+/// A column whose `f` is zero is skipped: `x − c·0` would change bits (a −0
+/// becomes +0 where `c < 0`, and a non-finite `c` gives NaN).
+#[inline(always)]
+fn sub_outer(a: &mut [f64], n: usize, c: &[f64], f: &[f64], cols: Columns) {
+    if n > ROW_BLOCKS_UP_TO {
+        sub_outer_by_columns(a, n, c, f, cols);
+    } else {
+        sub_outer_by_row_blocks(a, n, c, f, cols);
+    }
+}
+
+/// [`sub_outer`] column by column ([`sub_scaled`]).
+#[inline(always)]
+fn sub_outer_by_columns(a: &mut [f64], n: usize, c: &[f64], f: &[f64], cols: Columns) {
+    for (j, (col, &fj)) in a.chunks_exact_mut(n).zip(f).enumerate() {
+        if fj != 0.0 {
+            let rows = cols.rows(j, n);
+            sub_scaled(&mut col[..rows], &c[..rows], fj);
+        }
+    }
+}
+
+/// [`sub_outer`] row block by row block: the [`CHUNK`] rows of a block are
+/// updated in every column it covers, with the block of `c` held in
+/// registers, then the last rows (fewer than a chunk).
+#[inline(always)]
+fn sub_outer_by_row_blocks(a: &mut [f64], n: usize, c: &[f64], f: &[f64], cols: Columns) {
+    let whole = n / CHUNK * CHUNK;
+    for r0 in (0..whole).step_by(CHUNK) {
+        let cb = chunk(&c[r0..]);
+        let j0 = cols.first(r0);
+        for (col, &fj) in a[j0 * n..].chunks_exact_mut(n).zip(&f[j0..n]) {
+            if fj == 0.0 {
+                continue;
+            }
+            // `chunks_exact_mut(n)` gives whole columns: the chunk is there.
+            if let Some((x, _)) = col[r0..].split_first_chunk_mut() {
+                let mut v: [f64; CHUNK] = *x;
+                for l in 0..CHUNK {
+                    v[l] -= cb[l] * fj;
+                }
+                *x = v;
+            }
+        }
+    }
+    let j0 = cols.first(whole);
+    for (col, &fj) in a[j0 * n..].chunks_exact_mut(n).zip(&f[j0..n]) {
+        if fj != 0.0 {
+            for (x, c) in col[whole..].iter_mut().zip(&c[whole..n]) {
+                *x -= c * fj;
+            }
+        }
+    }
+}
+
+/// `A ← A − (c₁ f₁ᵀ + c₂ f₂ᵀ)` on the upper triangle, entry by entry
+/// `x − (c₁·f₁ + c₂·f₂)`, in the order [`sub_outer`] chooses for
+/// [`Columns::Upper`].
+#[inline(always)]
+fn sub_outer_pair_upper(
+    a: &mut [f64],
+    n: usize,
+    (c1, c2): (&[f64], &[f64]),
+    (f1, f2): (&[f64], &[f64]),
+) {
+    if n > ROW_BLOCKS_UP_TO {
+        for j in 0..n {
+            let rows = chunked_rows(j, n);
+            sub_scaled_pair(
+                &mut a[j * n..j * n + rows],
+                (&c1[..rows], &c2[..rows]),
+                (f1[j], f2[j]),
+            );
+        }
+        return;
+    }
+    let whole = n / CHUNK * CHUNK;
+    for r0 in (0..whole).step_by(CHUNK) {
+        let (b1, b2) = (chunk(&c1[r0..]), chunk(&c2[r0..]));
+        let cols = a[r0 * n..].chunks_exact_mut(n);
+        for (col, (&g1, &g2)) in cols.zip(f1[r0..n].iter().zip(&f2[r0..n])) {
+            if let Some((x, _)) = col[r0..].split_first_chunk_mut() {
+                let mut v: [f64; CHUNK] = *x;
+                for l in 0..CHUNK {
+                    v[l] -= b1[l] * g1 + b2[l] * g2;
+                }
+                *x = v;
+            }
+        }
+    }
+    let cols = a[whole * n..].chunks_exact_mut(n);
+    for (col, (&g1, &g2)) in cols.zip(f1[whole..n].iter().zip(&f2[whole..n])) {
+        let tail = c1[whole..n].iter().zip(&c2[whole..n]);
+        for (x, (a, b)) in col[whole..].iter_mut().zip(tail) {
+            *x -= a * g1 + b * g2;
+        }
+    }
+}
+
+/// The rows of column `j` the sweep updates column by column: its upper
+/// triangle (rows `0..=j`) rounded up to whole [`CHUNK`]s, at most `n` (the
+/// rows below the diagonal are scratch, as in [`Columns::Upper`]), so that
+/// every column update is a run of whole chunks.
 #[inline(always)]
 fn chunked_rows(j: usize, n: usize) -> usize {
     // `CHUNK` is a power of two: the round-up is a mask, not a division.
@@ -431,6 +561,22 @@ fn sub_scaled_pair(x: &mut [f64], (c1, c2): (&[f64], &[f64]), (f1, f2): (f64, f6
     let tail = c1s.remainder().iter().zip(c2s.remainder());
     for (x, (a, b)) in xs.into_remainder().iter_mut().zip(tail) {
         *x -= a * f1 + b * f2;
+    }
+}
+
+/// The first [`CHUNK`] entries of `s` (at least that long).
+#[inline(always)]
+fn chunk(s: &[f64]) -> [f64; CHUNK] {
+    let mut v = [0.0; CHUNK];
+    v.copy_from_slice(&s[..CHUNK]);
+    v
+}
+
+/// Removes `i` from the increasing list `v` (where it is).
+#[inline(always)]
+fn remove_sorted(v: &mut Vec<usize>, i: usize) {
+    if let Some(at) = v.iter().position(|&x| x == i) {
+        v.remove(at);
     }
 }
 
@@ -492,18 +638,65 @@ mod tests {
     }
 
     #[test]
-    fn inverse_and_log_determinant_match_nalgebra() {
+    fn gauss_jordan_inverse_is_the_inverse() {
         let n = 7;
         let m = DMatrix::from_fn(n, n, |i, j| {
             ((i * 7 + j * 3) % 11) as f64 - 5.0 + if i == j { 0.5 } else { 0.0 }
         });
         let mut a = m.clone();
-        let mut col = vec![0.0; n];
-        let mut perm = vec![0; n];
-        let logdet = invert_in_place(a.as_mut_slice(), n, &mut col, &mut perm).unwrap();
+        assert!(invert_in_place(a.as_mut_slice(), n, &mut GaussJordanWork::new(n)).is_some());
         let id = &m * &a;
         assert!((id - DMatrix::identity(n, n)).norm() < 1e-12);
-        assert!((logdet - m.determinant().abs().ln()).abs() < 1e-12);
+    }
+
+    /// Gauss–Jordan as the textbook writes it, column after column, with
+    /// the same operations as [`gauss_jordan`] on each entry.
+    fn textbook_gauss_jordan(a: &mut DMatrix<f64>) {
+        let n = a.nrows();
+        let mut perm = vec![0; n];
+        for k in 0..n {
+            let p = (k..n).fold(k, |p, i| {
+                if a[(i, k)].abs() > a[(p, k)].abs() {
+                    i
+                } else {
+                    p
+                }
+            });
+            perm[k] = p;
+            a.swap_rows(k, p);
+            let inv = 1.0 / a[(k, k)];
+            let mut col = a.column(k).into_owned();
+            col[k] = 0.0;
+            for j in 0..n {
+                a[(k, j)] *= inv;
+            }
+            a.column_mut(k).fill(0.0);
+            a[(k, k)] = inv;
+            for j in 0..n {
+                let f = a[(k, j)];
+                if f != 0.0 {
+                    for i in 0..n {
+                        a[(i, j)] -= col[i] * f;
+                    }
+                }
+            }
+        }
+        for k in (0..n).rev() {
+            a.swap_columns(k, perm[k]);
+        }
+    }
+
+    /// The update row block by row block gives the bits of the column
+    /// order, whole chunks and tails alike.
+    #[test]
+    fn gauss_jordan_has_the_bits_of_the_column_order() {
+        for (n, seed) in [(1, 3), (5, 5), (8, 7), (12, 9), (17, 11), (24, 13)] {
+            let a = crate::test_matrices::xorshift_matrix(n, n, seed);
+            let (mut x, mut y) = (a.clone(), a);
+            assert!(invert_in_place(x.as_mut_slice(), n, &mut GaussJordanWork::new(n)).is_some());
+            textbook_gauss_jordan(&mut y);
+            assert!(crate::test_matrices::same_bits(&x, &y), "n = {n}");
+        }
     }
 
     /// Gauss–Jordan compiled for AVX2 (where the CPU has it) has the
@@ -513,20 +706,39 @@ mod tests {
         for (n, seed) in [(1, 3), (7, 5), (12, 7), (24, 9), (61, 11)] {
             let a = crate::test_matrices::xorshift_matrix(n, n, seed);
             let (mut x, mut y) = (a.clone(), a);
-            let (mut col, mut perm) = (vec![0.0; n], vec![0; n]);
-            let dx = invert_in_place(x.as_mut_slice(), n, &mut col, &mut perm);
-            let dy = gauss_jordan(y.as_mut_slice(), n, &mut col, &mut perm);
-            assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {n}");
+            let dx = invert_in_place(x.as_mut_slice(), n, &mut GaussJordanWork::new(n));
+            let dy = gauss_jordan(y.as_mut_slice(), n, &mut GaussJordanWork::new(n));
+            assert_eq!(dx, dy, "n = {n}");
             assert!(crate::test_matrices::same_bits(&x, &y), "n = {n}");
+        }
+    }
+
+    /// Row blocks and columns give the same bits everywhere, the scratch
+    /// rows below the diagonal included, with zero factors skipped.
+    #[test]
+    fn rank_one_update_has_the_same_bits_in_either_order() {
+        for n in [1, 7, 8, 12, 24, 31, 70] {
+            let a = crate::test_matrices::xorshift_matrix(n, n, 3 + n as u64);
+            let c = crate::test_matrices::xorshift_matrix(n, 1, 5 + n as u64);
+            let mut f = crate::test_matrices::xorshift_matrix(n, 1, 7 + n as u64);
+            for j in (0..n).step_by(3) {
+                f[j] = 0.0;
+            }
+            for cols in [Columns::All, Columns::Upper] {
+                let (mut x, mut y) = (a.clone(), a.clone());
+                sub_outer_by_row_blocks(x.as_mut_slice(), n, c.as_slice(), f.as_slice(), cols);
+                sub_outer_by_columns(y.as_mut_slice(), n, c.as_slice(), f.as_slice(), cols);
+                assert!(crate::test_matrices::same_bits(&x, &y), "n = {n}");
+                // (At n = 1 the one factor is zero: nothing to update.)
+                assert_eq!(crate::test_matrices::same_bits(&x, &a), n == 1, "n = {n}");
+            }
         }
     }
 
     #[test]
     fn singular_matrix_is_reported() {
         let mut a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
-        let mut col = vec![0.0; 2];
-        let mut perm = vec![0; 2];
-        assert!(invert_in_place(a.as_mut_slice(), 2, &mut col, &mut perm).is_none());
+        assert!(invert_in_place(a.as_mut_slice(), 2, &mut GaussJordanWork::new(2)).is_none());
     }
 
     #[test]
@@ -577,7 +789,7 @@ mod tests {
             let mut w = SymInvWork::new(n);
             let dx = sym_neg_inverse_in_place(sym.as_mut_slice(), n, &mut w);
             let dy = sym_neg_inverse_in_place(upper.as_mut_slice(), n, &mut w);
-            assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {n}");
+            assert_eq!(dx, dy, "n = {n}");
             assert!(crate::test_matrices::same_bits(&sym, &upper), "n = {n}");
         }
     }
@@ -593,7 +805,7 @@ mod tests {
             let (mut x, mut y) = (a.clone(), a.clone());
             let dx = sym_neg_inverse_in_place(x.as_mut_slice(), n, &mut w);
             let dy = sym_neg_inverse_body(y.as_mut_slice(), n, &mut w);
-            assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {n}");
+            assert_eq!(dx, dy, "n = {n}");
             assert!(
                 x.iter()
                     .zip(y.iter())

@@ -33,7 +33,7 @@
 
 use nalgebra::DMatrix;
 
-use super::dense::{BLOCKED_ORDER, faer_product, inverse, invert_in_place};
+use super::dense::{BLOCKED_ORDER, GaussJordanWork, faer_product, inverse, invert_in_place};
 use super::validate::symmetrize;
 
 /// The relative change of `F` below which the scaling is switched off (the
@@ -78,13 +78,13 @@ pub(crate) fn stable_lyapunov_by_sign(
     let mut scaling = true;
     let mut last_change = f64::INFINITY;
     let n = f.nrows();
-    let (mut col, mut perm) = (vec![0.0; n], vec![0; n]);
+    let mut gj = GaussJordanWork::new(n);
     for _ in 0..max_iterations {
         // Below the blocked kernels' order, Gauss–Jordan in place (nalgebra's
         // LU-based inverse took about twice its instructions at 12 states).
         let fi = if n < BLOCKED_ORDER {
             let mut m = fk.clone();
-            invert_in_place(m.as_mut_slice(), n, &mut col, &mut perm)?;
+            invert_in_place(m.as_mut_slice(), n, &mut gj)?;
             m
         } else {
             inverse(fk.clone())?

@@ -137,16 +137,20 @@ pub(crate) fn check_psd(m: &DMatrix<f64>, name: &'static str) -> Result<(), Lina
 }
 
 /// Solves `L Y = C` in place (`L` lower triangular, `C` overwritten by `Y`).
-/// Column-oriented (axpy with the contiguous columns of `L`).
+/// Column-oriented (axpy with the contiguous columns of `L`), step `k` of
+/// every column of `C` before step `k + 1` of any: each column's divisions
+/// depend on one another, the columns' do not, so interleaving them keeps
+/// the divider busy instead of waiting on each quotient (each column gets
+/// the same operations in the same order, hence the same bits).
 pub(crate) fn solve_lower_in_place(l: &DMatrix<f64>, c: &mut DMatrix<f64>) {
     let n = l.nrows();
     if n == 0 {
         return;
     }
     let ls = l.as_slice();
-    for ccol in c.as_mut_slice().chunks_exact_mut(n) {
-        for k in 0..n {
-            let lk = &ls[k * n..(k + 1) * n];
+    for k in 0..n {
+        let lk = &ls[k * n..(k + 1) * n];
+        for ccol in c.as_mut_slice().chunks_exact_mut(n) {
             let y = ccol[k] / lk[k];
             ccol[k] = y;
             if y != 0.0 {
@@ -159,16 +163,18 @@ pub(crate) fn solve_lower_in_place(l: &DMatrix<f64>, c: &mut DMatrix<f64>) {
 }
 
 /// Solves `Lᵀ Y = C` in place (`L` lower triangular). Dot products with the
-/// contiguous columns of `L`.
+/// contiguous columns of `L`, row `i` of every column of `C` before row
+/// `i − 1` of any (as [`solve_lower_in_place`]: the same bits, the
+/// columns' divisions overlapped).
 pub(crate) fn solve_lower_tr_in_place(l: &DMatrix<f64>, c: &mut DMatrix<f64>) {
     let n = l.nrows();
     if n == 0 {
         return;
     }
     let ls = l.as_slice();
-    for ccol in c.as_mut_slice().chunks_exact_mut(n) {
-        for i in (0..n).rev() {
-            let li = &ls[i * n..(i + 1) * n];
+    for i in (0..n).rev() {
+        let li = &ls[i * n..(i + 1) * n];
+        for ccol in c.as_mut_slice().chunks_exact_mut(n) {
             let mut s = ccol[i];
             for (x, lv) in ccol[i + 1..].iter().zip(&li[i + 1..]) {
                 s -= x * lv;
