@@ -14,9 +14,10 @@
 //! changes the bits, had measured no faster at n = 24 and was dropped.)
 //! (An AVX-512 variant, 2026-12-25, measured no faster at n = 24 on a
 //! Zen 5 VM.) Gauss–Jordan ([`invert_in_place`]) is compiled the same way.
-//! Both apply each pivot's rank-one update row block by row block
-//! ([`sub_outer`]: [`CHUNK`] rows across the columns, then a scalar tail of
-//! `n mod 8` rows).
+//! Both apply each pivot's rank-one update through [`sub_outer`]: up to
+//! order 64 ([`ROW_BLOCKS_UP_TO`]) row block by row block ([`CHUNK`] rows
+//! across the columns, then a scalar tail of `n mod 8` rows), above it
+//! column by column; the same bits either way.
 
 use nalgebra::DMatrix;
 
@@ -166,8 +167,8 @@ fn gauss_jordan(a: &mut [f64], n: usize, w: &mut GaussJordanWork) -> Option<()> 
             ck[k] = inv;
         }
         row[k] = inv;
-        // Rank-one update A −= col · rowᵀ; row k is left as it is since
-        // col[k] = 0.
+        // Rank-one update A −= col · rowᵀ; row k gets x − 0·f, which
+        // leaves finite entries as they are (col[k] = 0).
         sub_outer(a, n, col, row, Columns::All);
     }
     // Undo the row interchanges as column interchanges, in reverse order.
@@ -305,7 +306,7 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
                 sub_outer(a, n, cp, up, Columns::Upper);
                 up[p] = -inv;
                 scatter_column(a, n, p, up);
-                remove_sorted(active, p);
+                remove_index(active, p);
             }
             Pivot::Two(p, r) => {
                 // D = [[a, b], [b, c]]; with |b| dominant, D⁻¹ = (t/b)·[[c/b, −1], [−1, a/b]],
@@ -331,8 +332,8 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
                 ur[r] = -e11;
                 scatter_column(a, n, p, up);
                 scatter_column(a, n, r, ur);
-                remove_sorted(active, p);
-                remove_sorted(active, r);
+                remove_index(active, p);
+                remove_index(active, r);
             }
         }
         if !(1e-100..=1e100).contains(&mant) {
@@ -352,8 +353,8 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
     logdet.is_finite().then_some(logdet)
 }
 
-/// Rows per chunk of the column updates of the sweep and of Gauss–Jordan:
-/// two AVX2 registers.
+/// Rows per chunk of the updates of the sweep and of Gauss–Jordan, and the
+/// height of a row block: two AVX2 registers.
 const CHUNK: usize = 8;
 
 /// The columns a rank-one update of [`sub_outer`] covers.
@@ -362,9 +363,9 @@ enum Columns {
     /// All of them (Gauss–Jordan).
     All,
     /// Those of the upper triangle (the symmetric sweep). Rows below the
-    /// diagonal next to it are updated too, as scratch, so that every
-    /// update is a whole chunk: nothing reads them before the sweep's final
-    /// mirror overwrites them.
+    /// diagonal inside the diagonal's chunk are updated too, as scratch, so
+    /// that every update above the last `n mod 8` rows is a whole chunk:
+    /// nothing reads them before the sweep's final mirror overwrites them.
     Upper,
 }
 
@@ -392,8 +393,10 @@ impl Columns {
 /// column by column. Row blocks cost about 17 instructions a chunk (AVX2),
 /// one column's setup about 38 and its chunks 11 each, so they pay where
 /// the columns are short: at n = 24 (the Hamiltonian of 12 states) the
-/// sweeps took 0.73× the instructions, at n = 192 (96 states) they took
-/// 1.2× the time.
+/// sweeps took 0.75× the instructions, at n = 192 (96 states) 1.2× the
+/// time. Gauss–Jordan shares the threshold; its own crossing was not
+/// measured (at n = 12, the CARE's corrections, the two orders cost about
+/// the same).
 const ROW_BLOCKS_UP_TO: usize = 64;
 
 /// `A ← A − c fᵀ` on the columns `cols` of the column-major `n×n` `a`: up
@@ -457,32 +460,52 @@ fn sub_outer_by_row_blocks(a: &mut [f64], n: usize, c: &[f64], f: &[f64], cols: 
     }
 }
 
-/// `A ← A − (c₁ f₁ᵀ + c₂ f₂ᵀ)` on the upper triangle, entry by entry
-/// `x − (c₁·f₁ + c₂·f₂)`, in the order [`sub_outer`] chooses for
-/// [`Columns::Upper`].
+/// `A ← A − (c₁ f₁ᵀ + c₂ f₂ᵀ)` on the upper triangle (a 2×2 pivot of the
+/// sweep), entry by entry `x − (c₁·f₁ + c₂·f₂)`, in the order [`sub_outer`]
+/// chooses: [`sub_outer_pair_by_row_blocks`] or
+/// [`sub_outer_pair_by_columns`]. No column is skipped (as before).
 #[inline(always)]
-fn sub_outer_pair_upper(
+fn sub_outer_pair_upper(a: &mut [f64], n: usize, c: (&[f64], &[f64]), f: (&[f64], &[f64])) {
+    if n > ROW_BLOCKS_UP_TO {
+        sub_outer_pair_by_columns(a, n, c, f);
+    } else {
+        sub_outer_pair_by_row_blocks(a, n, c, f);
+    }
+}
+
+/// [`sub_outer_pair_upper`] column by column ([`sub_scaled_pair`]).
+#[inline(always)]
+fn sub_outer_pair_by_columns(
     a: &mut [f64],
     n: usize,
     (c1, c2): (&[f64], &[f64]),
     (f1, f2): (&[f64], &[f64]),
 ) {
-    if n > ROW_BLOCKS_UP_TO {
-        for j in 0..n {
-            let rows = chunked_rows(j, n);
-            sub_scaled_pair(
-                &mut a[j * n..j * n + rows],
-                (&c1[..rows], &c2[..rows]),
-                (f1[j], f2[j]),
-            );
-        }
-        return;
+    for j in 0..n {
+        let rows = chunked_rows(j, n);
+        sub_scaled_pair(
+            &mut a[j * n..j * n + rows],
+            (&c1[..rows], &c2[..rows]),
+            (f1[j], f2[j]),
+        );
     }
+}
+
+/// [`sub_outer_pair_upper`] row block by row block, as
+/// [`sub_outer_by_row_blocks`].
+#[inline(always)]
+fn sub_outer_pair_by_row_blocks(
+    a: &mut [f64],
+    n: usize,
+    (c1, c2): (&[f64], &[f64]),
+    (f1, f2): (&[f64], &[f64]),
+) {
     let whole = n / CHUNK * CHUNK;
     for r0 in (0..whole).step_by(CHUNK) {
         let (b1, b2) = (chunk(&c1[r0..]), chunk(&c2[r0..]));
         let cols = a[r0 * n..].chunks_exact_mut(n);
         for (col, (&g1, &g2)) in cols.zip(f1[r0..n].iter().zip(&f2[r0..n])) {
+            // `chunks_exact_mut(n)` gives whole columns: the chunk is there.
             if let Some((x, _)) = col[r0..].split_first_chunk_mut() {
                 let mut v: [f64; CHUNK] = *x;
                 for l in 0..CHUNK {
@@ -572,9 +595,10 @@ fn chunk(s: &[f64]) -> [f64; CHUNK] {
     v
 }
 
-/// Removes `i` from the increasing list `v` (where it is).
+/// Removes the index `i` from the list `v` of unswept indices (where it
+/// is; the pivot is usually the first).
 #[inline(always)]
-fn remove_sorted(v: &mut Vec<usize>, i: usize) {
+fn remove_index(v: &mut Vec<usize>, i: usize) {
     if let Some(at) = v.iter().position(|&x| x == i) {
         v.remove(at);
     }
@@ -714,13 +738,17 @@ mod tests {
     }
 
     /// Row blocks and columns give the same bits everywhere, the scratch
-    /// rows below the diagonal included, with zero factors skipped.
+    /// rows below the diagonal included, and leave a column whose factor
+    /// is zero as it is (with an infinite entry in `c`, `x − c·0` would be
+    /// NaN).
     #[test]
     fn rank_one_update_has_the_same_bits_in_either_order() {
+        use crate::test_matrices::{same_bits, xorshift_matrix};
         for n in [1, 7, 8, 12, 24, 31, 70] {
-            let a = crate::test_matrices::xorshift_matrix(n, n, 3 + n as u64);
-            let c = crate::test_matrices::xorshift_matrix(n, 1, 5 + n as u64);
-            let mut f = crate::test_matrices::xorshift_matrix(n, 1, 7 + n as u64);
+            let a = xorshift_matrix(n, n, 3 + n as u64);
+            let mut c = xorshift_matrix(n, 1, 5 + n as u64);
+            c[0] = f64::INFINITY;
+            let mut f = xorshift_matrix(n, 1, 7 + n as u64);
             for j in (0..n).step_by(3) {
                 f[j] = 0.0;
             }
@@ -728,10 +756,34 @@ mod tests {
                 let (mut x, mut y) = (a.clone(), a.clone());
                 sub_outer_by_row_blocks(x.as_mut_slice(), n, c.as_slice(), f.as_slice(), cols);
                 sub_outer_by_columns(y.as_mut_slice(), n, c.as_slice(), f.as_slice(), cols);
-                assert!(crate::test_matrices::same_bits(&x, &y), "n = {n}");
-                // (At n = 1 the one factor is zero: nothing to update.)
-                assert_eq!(crate::test_matrices::same_bits(&x, &a), n == 1, "n = {n}");
+                assert!(same_bits(&x, &y), "n = {n}");
+                for j in 0..n {
+                    let kept = x
+                        .column(j)
+                        .iter()
+                        .zip(a.column(j).iter())
+                        .all(|(p, q)| p.to_bits() == q.to_bits());
+                    assert_eq!(kept, f[j] == 0.0, "n = {n}, column {j}");
+                }
             }
+        }
+    }
+
+    /// The same for the update of a 2×2 pivot.
+    #[test]
+    fn rank_two_update_has_the_same_bits_in_either_order() {
+        use crate::test_matrices::{same_bits, xorshift_matrix};
+        for n in [2, 7, 8, 12, 24, 31, 70] {
+            let a = xorshift_matrix(n, n, 11 + n as u64);
+            let c = xorshift_matrix(n, 2, 13 + n as u64);
+            let f = xorshift_matrix(n, 2, 17 + n as u64);
+            let (c1, c2) = c.as_slice().split_at(n);
+            let (f1, f2) = f.as_slice().split_at(n);
+            let (mut x, mut y) = (a.clone(), a.clone());
+            sub_outer_pair_by_row_blocks(x.as_mut_slice(), n, (c1, c2), (f1, f2));
+            sub_outer_pair_by_columns(y.as_mut_slice(), n, (c1, c2), (f1, f2));
+            assert!(same_bits(&x, &y), "n = {n}");
+            assert!(!same_bits(&x, &a), "n = {n}");
         }
     }
 
@@ -744,7 +796,14 @@ mod tests {
     #[test]
     fn symmetric_sweep_inverse_matches_nalgebra() {
         // Indefinite, with zero diagonal blocks (forces 2×2 pivots), like J·H.
-        for (n, seed) in [(1usize, 3u64), (2, 5), (7, 11), (24, 13), (31, 17)] {
+        for (n, seed) in [
+            (1usize, 3u64),
+            (2, 5),
+            (7, 11),
+            (24, 13),
+            (31, 17),
+            (70, 19),
+        ] {
             let mut s = seed;
             let mut m = DMatrix::from_fn(n, n, |_, _| {
                 s = s
@@ -789,7 +848,7 @@ mod tests {
             let mut w = SymInvWork::new(n);
             let dx = sym_neg_inverse_in_place(sym.as_mut_slice(), n, &mut w);
             let dy = sym_neg_inverse_in_place(upper.as_mut_slice(), n, &mut w);
-            assert_eq!(dx, dy, "n = {n}");
+            assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {n}");
             assert!(crate::test_matrices::same_bits(&sym, &upper), "n = {n}");
         }
     }
@@ -798,14 +857,14 @@ mod tests {
     /// baseline build's bits: no fused multiply-adds, the same operations.
     #[test]
     fn symmetric_sweep_has_the_same_bits_on_any_cpu() {
-        for (n, seed) in [(1, 3), (7, 5), (24, 7), (61, 9)] {
+        for (n, seed) in [(1, 3), (7, 5), (24, 7), (61, 9), (70, 11)] {
             let a = crate::test_matrices::xorshift_matrix(n, n, seed);
             let a = &a + a.transpose();
             let mut w = SymInvWork::new(n);
             let (mut x, mut y) = (a.clone(), a.clone());
             let dx = sym_neg_inverse_in_place(x.as_mut_slice(), n, &mut w);
             let dy = sym_neg_inverse_body(y.as_mut_slice(), n, &mut w);
-            assert_eq!(dx, dy, "n = {n}");
+            assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {n}");
             assert!(
                 x.iter()
                     .zip(y.iter())
