@@ -48,7 +48,7 @@ use super::decouple::solve_split_or_whole;
 use super::dense::{SymInvWork, sym_neg_inverse_in_place};
 use super::error::LinalgError;
 use super::lyapunov::{lyap_unchecked, rel};
-use super::lyapunov_sign::stable_lyapunov_by_sign;
+use super::lyapunov_sign::{SCALING_OFF, settled, stable_lyapunov_by_sign};
 use super::refine::{ACCEPT_TOL, refine};
 use super::solution::RiccatiSolution;
 use super::validate::{
@@ -81,8 +81,6 @@ const MAX_SIGN_ITERATIONS: usize = 100;
 /// The sign iteration stops once the relative change `‖Wₖ₊₁ − Wₖ‖_F/‖Wₖ₊₁‖_F`
 /// is below this value (quadratic convergence: the next error would be ~1e-20).
 const SIGN_TOL: f64 = 1e-10;
-/// Determinant scaling is switched off once the relative change is below this.
-const SCALING_OFF: f64 = 1e-2;
 /// Maximum number of Newton–Kleinman refinement steps.
 const MAX_REFINE: usize = 10;
 
@@ -383,7 +381,7 @@ fn sign_function_solution(
         if change < SCALING_OFF {
             scaling = false;
         }
-        if change <= SIGN_TOL || (change >= last_change && last_change <= 1e-6) {
+        if settled(change, last_change, SIGN_TOL) {
             break;
         }
         last_change = change;

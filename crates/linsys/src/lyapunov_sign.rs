@@ -36,9 +36,17 @@ use nalgebra::DMatrix;
 use super::dense::{BLOCKED_ORDER, GaussJordanWork, faer_product, inverse, invert_in_place};
 use super::validate::symmetrize;
 
-/// The relative change of `F` below which the scaling is switched off (the
-/// iteration is then in its quadratic phase).
-const SCALING_OFF: f64 = 1e-2;
+/// The relative change of the iterate below which a sign iteration's
+/// scaling is switched off (the iteration is then in its quadratic phase):
+/// this one's and the CARE's (`care.rs`).
+pub(crate) const SCALING_OFF: f64 = 1e-2;
+
+/// Whether a sign iteration whose relative change went from `last` to
+/// `change` has settled: at `tol`, or once it no longer falls after having
+/// reached 1e-6 (rounding). The stop of this iteration and of the CARE's.
+pub(crate) fn settled(change: f64, last: f64, tol: f64) -> bool {
+    change <= tol || (change >= last && last <= 1e-6)
+}
 
 /// A solution is returned only if its relative residual
 /// `‖FᵀX + XF + C‖_F / ‖C‖_F` is at most this. That residual is the part of
@@ -115,7 +123,7 @@ pub(crate) fn stable_lyapunov_by_sign(
         if change < SCALING_OFF {
             scaling = false;
         }
-        if change <= tol || (change >= last_change && last_change <= 1e-6) {
+        if settled(change, last_change, tol) {
             let mut x = ck * 0.5;
             symmetrize(&mut x);
             return accurate(f, &x, c).then_some(x);
