@@ -356,21 +356,7 @@ fn sign_function_solution(
             1.0
         };
         let (hc, hic) = (0.5 * c, 0.5 / c);
-        // W ← (c W + c⁻¹ J W⁻¹ J)/2 with J W⁻¹ J = −J N J = [[N₂₂, −N₂₁], [−N₁₂, N₁₁]],
-        // column by column; W and N are exactly symmetric, hence so is the update.
-        let (mut diff2, mut norm2) = (0.0, 0.0);
-        let ws = w.as_mut_slice();
-        let vs = ninv.as_slice();
-        for j in 0..n2 {
-            let (jj, sgn) = if j < n { (j + n, 1.0) } else { (j - n, -1.0) };
-            let (top, bot) = ws[j * n2..(j + 1) * n2].split_at_mut(n);
-            let vcol = &vs[jj * n2..(jj + 1) * n2];
-            let (vtop, vbot) = vcol.split_at(n);
-            let (d1, n1) = combine(top, vbot, hc, sgn * hic);
-            let (d2, n2_) = combine(bot, vtop, hc, -sgn * hic);
-            diff2 += d1 + d2;
-            norm2 += n1 + n2_;
-        }
+        let (diff2, norm2) = sign_step(w.as_mut_slice(), ninv.as_slice(), n, hc, hic);
         let change = (diff2 / norm2).sqrt();
         if !change.is_finite() {
             return Err(LinalgError::EigenvaluesOnBoundary {
@@ -436,10 +422,52 @@ fn y_least_squares(w: &DMatrix<f64>, n: usize) -> Result<DMatrix<f64>, LinalgErr
         .ok_or(LinalgError::NotStabilizable)
 }
 
+/// One step of the sign iteration on the column-major `2n×2n` `ws`, given
+/// `N = −W⁻¹` in `vs`: `W ← (c W + c⁻¹ J W⁻¹ J)/2` with
+/// `J W⁻¹ J = −J N J = [[N₂₂, −N₂₁], [−N₁₂, N₁₁]]`, column by column
+/// (`hc = c/2`, `hic = 1/(2c)`); `W` and `N` are exactly symmetric, hence
+/// so is the update. Returns `(‖ΔW‖², ‖W_new‖²)` (Frobenius, for the
+/// relative change). Compiled for AVX2 where the CPU has it (no fused
+/// multiply-adds: the same bits; in the baseline build the step was 1.5 %
+/// of a dense 12-state CARE's instructions more).
+fn sign_step(ws: &mut [f64], vs: &[f64], n: usize, hc: f64, hic: f64) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, the only feature the function enables.
+        return unsafe { sign_step_avx2(ws, vs, n, hc, hic) };
+    }
+    sign_step_body(ws, vs, n, hc, hic)
+}
+
+/// [`sign_step_body`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn sign_step_avx2(ws: &mut [f64], vs: &[f64], n: usize, hc: f64, hic: f64) -> (f64, f64) {
+    sign_step_body(ws, vs, n, hc, hic)
+}
+
+/// The step of [`sign_step`], inlined into each instruction-set variant.
+#[inline(always)]
+fn sign_step_body(ws: &mut [f64], vs: &[f64], n: usize, hc: f64, hic: f64) -> (f64, f64) {
+    let n2 = 2 * n;
+    let (mut diff2, mut norm2) = (0.0, 0.0);
+    for j in 0..n2 {
+        let (jj, sgn) = if j < n { (j + n, 1.0) } else { (j - n, -1.0) };
+        let (top, bot) = ws[j * n2..(j + 1) * n2].split_at_mut(n);
+        let vcol = &vs[jj * n2..(jj + 1) * n2];
+        let (vtop, vbot) = vcol.split_at(n);
+        let (d1, n1) = combine(top, vbot, hc, sgn * hic);
+        let (d2, n2_) = combine(bot, vtop, hc, -sgn * hic);
+        diff2 += d1 + d2;
+        norm2 += n1 + n2_;
+    }
+    (diff2, norm2)
+}
+
 /// `x ← α x + β v` elementwise; returns `(‖Δx‖², ‖x_new‖²)`. Four partial
 /// sums per quantity break the floating-point dependency chain, so the loop
 /// vectorizes.
-#[inline]
+#[inline(always)]
 fn combine(x: &mut [f64], v: &[f64], alpha: f64, beta: f64) -> (f64, f64) {
     let (mut d2, mut n2) = ([0.0; 4], [0.0; 4]);
     let mut xc = x.chunks_exact_mut(4);

@@ -251,17 +251,18 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
         active,
     } = w;
     let (cp, cr, up, ur) = (&mut cp[..n], &mut cr[..n], &mut up[..n], &mut ur[..n]);
-    // Unswept indices, in increasing order.
+    // Unswept indices, in decreasing order: the next pivot candidate, the
+    // smallest, is the last, and leaves the list without moving the others.
     active.clear();
-    active.extend(0..n);
+    active.extend((0..n).rev());
     // ln|det| = ln(mant) + acc: the product of the pivots is kept in `mant`
     // and moved into `acc` only when it leaves [1e-100, 1e100].
     let (mut mant, mut acc) = (1.0f64, 0.0f64);
-    while let Some(&k) = active.first() {
+    while let Some(&k) = active.last() {
         gather_column(a, n, k, cp);
         // λ = largest off-diagonal magnitude of column k in the unswept part.
         let (mut lambda, mut r) = (0.0f64, k);
-        for &i in &active[1..] {
+        for &i in active[..active.len() - 1].iter().rev() {
             let v = cp[i].abs();
             if v > lambda {
                 lambda = v;
@@ -341,10 +342,12 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
             mant = 1.0;
         }
     }
-    // Mirror the upper triangle into the lower one.
+    // Mirror the upper triangle into the lower one: column j below the
+    // diagonal from row j of the columns after it.
     for j in 0..n {
-        for i in j + 1..n {
-            a[i + j * n] = a[j + i * n];
+        let (lo, hi) = a.split_at_mut((j + 1) * n);
+        for (x, col) in lo[j * n + j + 1..].iter_mut().zip(hi.chunks_exact(n)) {
+            *x = col[j];
         }
     }
     // Overflow inside the updates is not checked here: the caller sees it as a
@@ -429,15 +432,34 @@ fn sub_outer_by_columns(a: &mut [f64], n: usize, c: &[f64], f: &[f64], cols: Col
 
 /// [`sub_outer`] row block by row block: the [`CHUNK`] rows of a block are
 /// updated in every column it covers, with the block of `c` held in
-/// registers, then the last rows (fewer than a chunk).
+/// registers, then the last rows (fewer than a chunk). The test for a zero
+/// factor is made per column only when `f` has a zero at all: without it
+/// the column loop is a third shorter (dense matrices rarely have one).
 #[inline(always)]
 fn sub_outer_by_row_blocks(a: &mut [f64], n: usize, c: &[f64], f: &[f64], cols: Columns) {
+    if f[..n].contains(&0.0) {
+        sub_outer_by_row_blocks_skipping::<true>(a, n, c, f, cols);
+    } else {
+        sub_outer_by_row_blocks_skipping::<false>(a, n, c, f, cols);
+    }
+}
+
+/// [`sub_outer_by_row_blocks`], testing each column's factor for zero
+/// where `SKIP_ZEROS`.
+#[inline(always)]
+fn sub_outer_by_row_blocks_skipping<const SKIP_ZEROS: bool>(
+    a: &mut [f64],
+    n: usize,
+    c: &[f64],
+    f: &[f64],
+    cols: Columns,
+) {
     let whole = n / CHUNK * CHUNK;
     for r0 in (0..whole).step_by(CHUNK) {
         let cb = chunk(&c[r0..]);
         let j0 = cols.first(r0);
         for (col, &fj) in a[j0 * n..].chunks_exact_mut(n).zip(&f[j0..n]) {
-            if fj == 0.0 {
+            if SKIP_ZEROS && fj == 0.0 {
                 continue;
             }
             // `chunks_exact_mut(n)` gives whole columns: the chunk is there.
@@ -452,7 +474,7 @@ fn sub_outer_by_row_blocks(a: &mut [f64], n: usize, c: &[f64], f: &[f64], cols: 
     }
     let j0 = cols.first(whole);
     for (col, &fj) in a[j0 * n..].chunks_exact_mut(n).zip(&f[j0..n]) {
-        if fj != 0.0 {
+        if !(SKIP_ZEROS && fj == 0.0) {
             for (x, c) in col[whole..].iter_mut().zip(&c[whole..n]) {
                 *x -= c * fj;
             }
@@ -596,10 +618,12 @@ fn chunk(s: &[f64]) -> [f64; CHUNK] {
 }
 
 /// Removes the index `i` from the list `v` of unswept indices (where it
-/// is; the pivot is usually the first).
+/// is; the pivot is usually the last, which is popped).
 #[inline(always)]
 fn remove_index(v: &mut Vec<usize>, i: usize) {
-    if let Some(at) = v.iter().position(|&x| x == i) {
+    if v.last() == Some(&i) {
+        v.pop();
+    } else if let Some(at) = v.iter().position(|&x| x == i) {
         v.remove(at);
     }
 }
@@ -610,21 +634,30 @@ enum Pivot {
     Two(usize, usize),
 }
 
-/// Column `k` of the symmetric matrix whose upper triangle is stored in `a`.
+/// Column `k` of the symmetric matrix whose upper triangle is stored in `a`:
+/// rows `0..=k` from column `k`, the rest along row `k` (entry `k` of each
+/// later column: `chunks_exact` lets the compiler drop the bounds checks an
+/// index `k + i n` needed, 0.93× the sweep's instructions at n = 24 with
+/// the scatter and the final mirror written the same way).
 #[inline(always)]
 fn gather_column(a: &[f64], n: usize, k: usize, out: &mut [f64]) {
     out[..=k].copy_from_slice(&a[k * n..k * n + k + 1]);
-    for (i, o) in out.iter_mut().enumerate().skip(k + 1) {
-        *o = a[k + i * n];
+    for (o, col) in out[k + 1..n]
+        .iter_mut()
+        .zip(a[(k + 1) * n..].chunks_exact(n))
+    {
+        *o = col[k];
     }
 }
 
-/// Writes `v` as column (and row) `k` of the upper triangle stored in `a`.
+/// Writes `v` as column (and row) `k` of the upper triangle stored in `a`
+/// (rows `0..=k` into column `k`, the rest along row `k`, as
+/// [`gather_column`] reads them).
 #[inline(always)]
 fn scatter_column(a: &mut [f64], n: usize, k: usize, v: &[f64]) {
     a[k * n..k * n + k + 1].copy_from_slice(&v[..=k]);
-    for (i, x) in v.iter().enumerate().skip(k + 1) {
-        a[k + i * n] = *x;
+    for (col, y) in a[(k + 1) * n..].chunks_exact_mut(n).zip(&v[k + 1..n]) {
+        col[k] = *y;
     }
 }
 
@@ -744,14 +777,22 @@ mod tests {
     #[test]
     fn rank_one_update_has_the_same_bits_in_either_order() {
         use crate::test_matrices::{same_bits, xorshift_matrix};
-        for n in [1, 7, 8, 12, 24, 31, 70] {
+        // With zero factors (the row blocks test each column) and without
+        // (they do not).
+        for (n, zeros) in [1, 7, 8, 12, 24, 31, 70]
+            .into_iter()
+            .flat_map(|n| [(n, true), (n, false)])
+        {
             let a = xorshift_matrix(n, n, 3 + n as u64);
             let mut c = xorshift_matrix(n, 1, 5 + n as u64);
             c[0] = f64::INFINITY;
             let mut f = xorshift_matrix(n, 1, 7 + n as u64);
-            for j in (0..n).step_by(3) {
-                f[j] = 0.0;
+            if zeros {
+                for j in (0..n).step_by(3) {
+                    f[j] = 0.0;
+                }
             }
+            assert_eq!(f.iter().any(|&v| v == 0.0), zeros);
             for cols in [Columns::All, Columns::Upper] {
                 let (mut x, mut y) = (a.clone(), a.clone());
                 sub_outer_by_row_blocks(x.as_mut_slice(), n, c.as_slice(), f.as_slice(), cols);
