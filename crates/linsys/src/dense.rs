@@ -146,8 +146,8 @@ fn gauss_jordan(a: &mut [f64], n: usize, w: &mut GaussJordanWork) -> Option<()> 
         }
         perm[k] = p;
         if p != k {
-            for j in 0..n {
-                a.swap(k + j * n, p + j * n);
+            for col in a.chunks_exact_mut(n) {
+                col.swap(k, p);
             }
         }
         let pivot = a[k + k * n];
@@ -157,9 +157,9 @@ fn gauss_jordan(a: &mut [f64], n: usize, w: &mut GaussJordanWork) -> Option<()> 
         // times `inv`.
         col.copy_from_slice(&a[k * n..(k + 1) * n]);
         col[k] = 0.0;
-        for (j, r) in row.iter_mut().enumerate() {
-            a[k + j * n] *= inv;
-            *r = a[k + j * n];
+        for (col, r) in a.chunks_exact_mut(n).zip(row.iter_mut()) {
+            col[k] *= inv;
+            *r = col[k];
         }
         {
             let ck = &mut a[k * n..(k + 1) * n];
@@ -191,6 +191,9 @@ pub(crate) struct SymInvWork {
     cr: Vec<f64>,
     up: Vec<f64>,
     ur: Vec<f64>,
+    /// The pending pivot's column and factors (see [`sym_neg_inverse_body`]).
+    c1: Vec<f64>,
+    u1: Vec<f64>,
     active: Vec<usize>,
 }
 
@@ -201,6 +204,8 @@ impl SymInvWork {
             cr: vec![0.0; n],
             up: vec![0.0; n],
             ur: vec![0.0; n],
+            c1: vec![0.0; n],
+            u1: vec![0.0; n],
             active: Vec::with_capacity(n),
         }
     }
@@ -228,29 +233,45 @@ pub(crate) fn sym_neg_inverse_in_place(a: &mut [f64], n: usize, w: &mut SymInvWo
         // SAFETY: the CPU has AVX2, the only feature the function enables.
         return unsafe { sym_neg_inverse_avx2(a, n, w) };
     }
-    sym_neg_inverse_body(a, n, w)
+    sym_neg_inverse_body(a, n, w, n <= ROW_BLOCKS_UP_TO)
 }
 
 /// [`sym_neg_inverse_body`] compiled for AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn sym_neg_inverse_avx2(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f64> {
-    sym_neg_inverse_body(a, n, w)
+    sym_neg_inverse_body(a, n, w, n <= ROW_BLOCKS_UP_TO)
 }
 
 /// The sweep of [`sym_neg_inverse_in_place`], inlined into each
 /// instruction-set variant.
+///
+/// Up to [`ROW_BLOCKS_UP_TO`], two consecutive 1×1 pivots whose factors
+/// have no zero share one pass over the triangle ([`sub_outer2_upper`]):
+/// the first is left *pending* (its column `c₁` and factors `u₁` kept, the
+/// matrix not yet updated), every column read meanwhile gets its update
+/// entry by entry ([`apply_pending`]), and the second pivot's pass applies
+/// both, each entry `(x − c₁ᵢu₁ⱼ) − c₂ᵢu₂ⱼ` as the two passes would, so the
+/// bits are the same. The first pivot's row and column, which its scatter
+/// would have overwritten before the second update, are then written as
+/// that scatter updated by the second pivot. Any other pivot first applies
+/// the pending one alone.
 #[inline(always)]
-fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f64> {
+fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork, pairs: bool) -> Option<f64> {
     debug_assert_eq!(a.len(), n * n);
     let SymInvWork {
         cp,
         cr,
         up,
         ur,
+        c1,
+        u1,
         active,
     } = w;
-    let (cp, cr, up, ur) = (&mut cp[..n], &mut cr[..n], &mut up[..n], &mut ur[..n]);
+    let (mut cp, cr, mut up, ur) = (&mut cp[..n], &mut cr[..n], &mut up[..n], &mut ur[..n]);
+    let (mut c1, mut u1) = (&mut c1[..n], &mut u1[..n]);
+    // The pending pivot and its 1/d.
+    let mut pending: Option<(usize, f64)> = None;
     // Unswept indices, in decreasing order: the next pivot candidate, the
     // smallest, is the last, and leaves the list without moving the others.
     active.clear();
@@ -260,6 +281,9 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
     let (mut mant, mut acc) = (1.0f64, 0.0f64);
     while let Some(&k) = active.last() {
         gather_column(a, n, k, cp);
+        if let Some((p1, inv1)) = pending {
+            apply_pending(cp, k, (p1, inv1), c1, u1);
+        }
         // λ = largest off-diagonal magnitude of column k in the unswept part.
         let (mut lambda, mut r) = (0.0f64, k);
         for &i in active[..active.len() - 1].iter().rev() {
@@ -277,6 +301,9 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
             Pivot::One(k)
         } else {
             gather_column(a, n, r, cr);
+            if let Some((p1, inv1)) = pending {
+                apply_pending(cr, r, (p1, inv1), c1, u1);
+            }
             let sigma = active
                 .iter()
                 .filter(|&&i| i != r)
@@ -303,13 +330,37 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
                 for (u, c) in up.iter_mut().zip(cp.iter()) {
                     *u = c * inv;
                 }
-                // A −= c cᵀ/d on the upper triangle.
-                sub_outer(a, n, cp, up, Columns::Upper);
-                up[p] = -inv;
-                scatter_column(a, n, p, up);
+                let fusable = pairs && !up.contains(&0.0);
+                match pending {
+                    Some((p1, inv1)) if fusable => {
+                        apply_with_pending(a, n, (p1, inv1), c1, u1, cp, up);
+                        pending = None;
+                        up[p] = -inv;
+                        scatter_column(a, n, p, up);
+                    }
+                    _ => {
+                        if let Some((p1, inv1)) = pending.take() {
+                            flush(a, n, (p1, inv1), c1, u1);
+                        }
+                        if fusable {
+                            // Left pending for the next pivot's pass.
+                            std::mem::swap(&mut cp, &mut c1);
+                            std::mem::swap(&mut up, &mut u1);
+                            pending = Some((p, inv));
+                        } else {
+                            // A −= c cᵀ/d on the upper triangle.
+                            sub_outer(a, n, cp, up, Columns::Upper);
+                            up[p] = -inv;
+                            scatter_column(a, n, p, up);
+                        }
+                    }
+                }
                 remove_index(active, p);
             }
             Pivot::Two(p, r) => {
+                if let Some((p1, inv1)) = pending.take() {
+                    flush(a, n, (p1, inv1), c1, u1);
+                }
                 // D = [[a, b], [b, c]]; with |b| dominant, D⁻¹ = (t/b)·[[c/b, −1], [−1, a/b]],
                 // t = 1/((a/b)(c/b) − 1), det D = b²/t (LAPACK dsytf2).
                 let b = cp[r];
@@ -342,6 +393,9 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
             mant = 1.0;
         }
     }
+    if let Some((p1, inv1)) = pending {
+        flush(a, n, (p1, inv1), c1, u1);
+    }
     // Mirror the upper triangle into the lower one: column j below the
     // diagonal from row j of the columns after it.
     for j in 0..n {
@@ -356,9 +410,67 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork) -> Option<f
     logdet.is_finite().then_some(logdet)
 }
 
+/// Column `k` as read from the matrix (`col`, before the pending pivot
+/// `p₁`) brought to its state after that pivot: entry `i` is stored in
+/// column `k` for `i ≤ k`, where the pass gives it `x − c₁ᵢ u₁ₖ`, and in row
+/// `k` of column `i` for `i > k`, `x − c₁ₖ u₁ᵢ` (`u₁` has no zero, so no
+/// entry is skipped); entry `p₁` is its scatter's, `u₁ₖ`.
+#[inline(always)]
+fn apply_pending(col: &mut [f64], k: usize, (p1, _inv1): (usize, f64), c1: &[f64], u1: &[f64]) {
+    let fk = u1[k];
+    for (x, c) in col[..=k].iter_mut().zip(&c1[..=k]) {
+        *x -= c * fk;
+    }
+    let ck = c1[k];
+    for (x, f) in col[k + 1..].iter_mut().zip(&u1[k + 1..]) {
+        *x -= ck * f;
+    }
+    col[p1] = u1[k];
+}
+
+/// The pass of the pending pivot `p₁` and of the next 1×1 pivot (column
+/// `c`, factors `u`) in one, `A −= c₁u₁ᵀ + c uᵀ` ([`sub_outer2_upper`]);
+/// then row and column `p₁` as its scatter `s₁` (`u₁` with `−1/d₁` at `p₁`)
+/// updated by the second pass: `s₁ᵢ − cᵢ·u_{p₁}` in column `p₁` (rows
+/// `i ≤ p₁`), `s₁ⱼ − c_{p₁}·uⱼ` along row `p₁` (columns `j > p₁`), as that
+/// pass gives the entries it finds there. `u₁` becomes `s₁`.
+#[inline(always)]
+fn apply_with_pending(
+    a: &mut [f64],
+    n: usize,
+    (p1, inv1): (usize, f64),
+    c1: &[f64],
+    u1: &mut [f64],
+    c: &[f64],
+    u: &[f64],
+) {
+    sub_outer2_upper(a, n, (c1, u1), (c, u));
+    u1[p1] = -inv1;
+    let (c_p1, u_p1) = (c[p1], u[p1]);
+    let column = a[p1 * n..=p1 * (n + 1)].iter_mut();
+    for (x, (s, ci)) in column.zip(u1[..=p1].iter().zip(&c[..=p1])) {
+        *x = s - ci * u_p1;
+    }
+    let row = a[(p1 + 1) * n..].chunks_exact_mut(n);
+    for (col, (s, uj)) in row.zip(u1[p1 + 1..].iter().zip(&u[p1 + 1..])) {
+        col[p1] = s - c_p1 * uj;
+    }
+}
+
+/// Applies the pending pivot `p₁` alone: its pass and its scatter (`u₁`
+/// becomes the scattered vector).
+#[inline(always)]
+fn flush(a: &mut [f64], n: usize, (p1, inv1): (usize, f64), c1: &[f64], u1: &mut [f64]) {
+    sub_outer(a, n, c1, u1, Columns::Upper);
+    u1[p1] = -inv1;
+    scatter_column(a, n, p1, u1);
+}
+
 /// Rows per chunk of the updates of the sweep and of Gauss–Jordan, and the
 /// height of a row block: two AVX2 registers.
 const CHUNK: usize = 8;
+/// Half a [`CHUNK`]: one AVX2 register, the row blocks' tail of 4–7 rows.
+const HALF: usize = CHUNK / 2;
 
 /// The columns a rank-one update of [`sub_outer`] covers.
 #[derive(Clone, Copy)]
@@ -473,11 +585,66 @@ fn sub_outer_by_row_blocks_skipping<const SKIP_ZEROS: bool>(
         }
     }
     let j0 = cols.first(whole);
+    let tail = &c[whole..n];
+    if let (false, Some(&cq)) = (SKIP_ZEROS, tail.first_chunk::<HALF>()) {
+        // Half a chunk (one AVX2 register) held in registers, then the rest.
+        for (col, &fj) in a[j0 * n..].chunks_exact_mut(n).zip(&f[j0..n]) {
+            if let Some((x, rest)) = col[whole..].split_first_chunk_mut::<HALF>() {
+                let mut v: [f64; HALF] = *x;
+                for l in 0..HALF {
+                    v[l] -= cq[l] * fj;
+                }
+                *x = v;
+                for (x, c) in rest.iter_mut().zip(&tail[HALF..]) {
+                    *x -= c * fj;
+                }
+            }
+        }
+        return;
+    }
     for (col, &fj) in a[j0 * n..].chunks_exact_mut(n).zip(&f[j0..n]) {
         if !(SKIP_ZEROS && fj == 0.0) {
-            for (x, c) in col[whole..].iter_mut().zip(&c[whole..n]) {
+            for (x, c) in col[whole..].iter_mut().zip(tail) {
                 *x -= c * fj;
             }
+        }
+    }
+}
+
+/// `A ← (A − c₁ f₁ᵀ) − c₂ f₂ᵀ` on the upper triangle, row block by row
+/// block as [`sub_outer_by_row_blocks`] (the same entries), each entry
+/// `(x − c₁ᵢ·f₁ⱼ) − c₂ᵢ·f₂ⱼ`: the bits of the two rank-one passes, with one
+/// load and store per entry instead of two. No factor may be zero (the
+/// passes would skip its column).
+#[inline(always)]
+fn sub_outer2_upper(
+    a: &mut [f64],
+    n: usize,
+    (c1, f1): (&[f64], &[f64]),
+    (c2, f2): (&[f64], &[f64]),
+) {
+    let whole = n / CHUNK * CHUNK;
+    for r0 in (0..whole).step_by(CHUNK) {
+        let (b1, b2) = (chunk(&c1[r0..]), chunk(&c2[r0..]));
+        let cols = a[r0 * n..].chunks_exact_mut(n);
+        for (col, (&g1, &g2)) in cols.zip(f1[r0..n].iter().zip(&f2[r0..n])) {
+            if let Some((x, _)) = col[r0..].split_first_chunk_mut::<CHUNK>() {
+                let mut v: [f64; CHUNK] = *x;
+                for l in 0..CHUNK {
+                    v[l] -= b1[l] * g1;
+                }
+                for l in 0..CHUNK {
+                    v[l] -= b2[l] * g2;
+                }
+                *x = v;
+            }
+        }
+    }
+    let cols = a[whole * n..].chunks_exact_mut(n);
+    for (col, (&g1, &g2)) in cols.zip(f1[whole..n].iter().zip(&f2[whole..n])) {
+        let tail = c1[whole..n].iter().zip(&c2[whole..n]);
+        for (x, (a, b)) in col[whole..].iter_mut().zip(tail) {
+            *x = (*x - a * g1) - b * g2;
         }
     }
 }
@@ -904,7 +1071,7 @@ mod tests {
             let mut w = SymInvWork::new(n);
             let (mut x, mut y) = (a.clone(), a.clone());
             let dx = sym_neg_inverse_in_place(x.as_mut_slice(), n, &mut w);
-            let dy = sym_neg_inverse_body(y.as_mut_slice(), n, &mut w);
+            let dy = sym_neg_inverse_body(y.as_mut_slice(), n, &mut w, n <= ROW_BLOCKS_UP_TO);
             assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {n}");
             assert!(
                 x.iter()
@@ -912,6 +1079,58 @@ mod tests {
                     .all(|(p, q)| p.to_bits() == q.to_bits()),
                 "n = {n}"
             );
+        }
+    }
+
+    /// Two 1×1 pivots in one pass, the first left pending, give the bits
+    /// of one pivot at a time: on dense matrices (1×1 pivots, pairs), with
+    /// half the diagonal zero (2×2 pivots between them, which apply a
+    /// pending pivot alone), with zeros off the diagonal (factors with a
+    /// zero, which are not paired), and on the sign iteration's `W`.
+    #[test]
+    fn symmetric_sweep_in_pairs_has_the_bits_of_one_pivot_at_a_time() {
+        use crate::test_matrices::{same_bits, xorshift_matrix};
+        for n in [1, 2, 3, 5, 8, 12, 13, 24, 31, 64] {
+            let a = xorshift_matrix(n, n, 11 + n as u64);
+            let dense = &a + a.transpose();
+            let mut two_by_two = dense.clone();
+            for i in 0..n / 2 {
+                two_by_two[(i, i)] = 0.0;
+            }
+            let mut sparse = dense.clone();
+            for j in 0..n {
+                for i in 0..n {
+                    if (i + 2 * j) % 5 == 0 && i != j {
+                        sparse[(i, j)] = 0.0;
+                    }
+                }
+            }
+            let h = n / 2;
+            let mut w_sign = DMatrix::<f64>::zeros(2 * h, 2 * h);
+            if h > 0 {
+                let c = xorshift_matrix(h, h, 5 + n as u64);
+                let q = &c * c.transpose();
+                let b = xorshift_matrix(h, 1, 7 + n as u64);
+                let g = &b * b.transpose();
+                w_sign.view_mut((0, 0), (h, h)).copy_from(&(-q));
+                w_sign
+                    .view_mut((0, h), (h, h))
+                    .copy_from(&(-a.view((0, 0), (h, h)).transpose()));
+                w_sign
+                    .view_mut((h, 0), (h, h))
+                    .copy_from(&(-a.view((0, 0), (h, h))));
+                w_sign.view_mut((h, h), (h, h)).copy_from(&g);
+                crate::validate::symmetrize(&mut w_sign);
+            }
+            for m in [dense, two_by_two, sparse, w_sign] {
+                let k = m.nrows();
+                let mut w = SymInvWork::new(k);
+                let (mut x, mut y) = (m.clone(), m.clone());
+                let dx = sym_neg_inverse_body(x.as_mut_slice(), k, &mut w, true);
+                let dy = sym_neg_inverse_body(y.as_mut_slice(), k, &mut w, false);
+                assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {k}");
+                assert!(same_bits(&x, &y), "n = {k}");
+            }
         }
     }
 
