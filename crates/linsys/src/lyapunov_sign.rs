@@ -90,7 +90,7 @@ pub(crate) fn stable_lyapunov_by_sign(
     for _ in 0..max_iterations {
         // Below the blocked kernels' order, Gauss–Jordan in place (nalgebra's
         // LU-based inverse took about twice its instructions at 12 states).
-        let fi = if n < BLOCKED_ORDER {
+        let mut fi = if n < BLOCKED_ORDER {
             let mut m = fk.clone();
             invert_in_place(m.as_mut_slice(), n, &mut gj)?;
             m
@@ -108,14 +108,15 @@ pub(crate) fn stable_lyapunov_by_sign(
         // Cₖ₊₁ = (μCₖ + Fₖ⁻ᵀ Cₖ Fₖ⁻¹/μ)/2 and Fₖ₊₁ in place, with the
         // change of F in the same pass.
         let fic = faer_product(&fi, true, &faer_product(&ck, false, &fi));
-        ck.zip_apply(&fic, |x, y| *x = (*x * mu + y / mu) * 0.5);
+        average(ck.as_mut_slice(), fic.as_slice(), mu);
+        // Fₖ₊₁ into `fi`, then the change entry by entry, in order.
+        average_into(fi.as_mut_slice(), fk.as_slice(), mu);
         let (mut diff2, mut norm2) = (0.0, 0.0);
-        fk.zip_apply(&fi, |x, y| {
-            let new = (*x * mu + y / mu) * 0.5;
-            diff2 += (new - *x) * (new - *x);
+        for (new, old) in fi.as_slice().iter().zip(fk.as_slice()) {
+            diff2 += (new - old) * (new - old);
             norm2 += new * new;
-            *x = new;
-        });
+        }
+        std::mem::swap(&mut fk, &mut fi);
         let change = (diff2 / norm2).sqrt();
         if !change.is_finite() {
             return None;
@@ -131,6 +132,22 @@ pub(crate) fn stable_lyapunov_by_sign(
         last_change = change;
     }
     None
+}
+
+/// `x ← (μx + y/μ)/2` entry by entry (a slice loop, which the compiler
+/// vectorizes, divisions included; through nalgebra's `zip_apply` it had
+/// been one entry at a time).
+fn average(x: &mut [f64], y: &[f64], mu: f64) {
+    for (x, y) in x.iter_mut().zip(y) {
+        *x = (*x * mu + y / mu) * 0.5;
+    }
+}
+
+/// `y ← (μx + y/μ)/2` entry by entry, as [`average`] with the result in `y`.
+fn average_into(y: &mut [f64], x: &[f64], mu: f64) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y = (*x * mu + *y / mu) * 0.5;
+    }
 }
 
 #[cfg(test)]
