@@ -45,7 +45,7 @@
 use nalgebra::DMatrix;
 
 use super::decouple::solve_split_or_whole;
-use super::dense::{SymInvWork, sym_neg_inverse_in_place};
+use super::dense::{SymInvWork, mirror_upper, sym_neg_inverse_in_place};
 use super::error::LinalgError;
 use super::lyapunov::{lyap_unchecked, rel};
 use super::lyapunov_sign::{SCALING_OFF, settled, stable_lyapunov_by_sign};
@@ -330,6 +330,7 @@ fn sign_function_solution(
     // `G = F Fᵀ` from a matrix product need not be symmetric to the last bit.
     symmetrize(&mut w);
     let mut ninv = w.clone();
+    let mut row = vec![0.0; n];
     let mut work = SymInvWork::new(n2);
     let mut scaling = true;
     let mut iterations = 0;
@@ -356,7 +357,7 @@ fn sign_function_solution(
             1.0
         };
         let (hc, hic) = (0.5 * c, 0.5 / c);
-        let (diff2, norm2) = sign_step(w.as_mut_slice(), ninv.as_slice(), n, hc, hic);
+        let (diff2, norm2) = sign_step(w.as_mut_slice(), ninv.as_slice(), &mut row, n, hc, hic);
         let change = (diff2 / norm2).sqrt();
         if !change.is_finite() {
             return Err(LinalgError::EigenvaluesOnBoundary {
@@ -372,6 +373,8 @@ fn sign_function_solution(
         }
         last_change = change;
     }
+    // The steps kept the upper triangle only.
+    mirror_upper(w.as_mut_slice(), n2);
     Ok((w, iterations))
 }
 
@@ -422,74 +425,136 @@ fn y_least_squares(w: &DMatrix<f64>, n: usize) -> Result<DMatrix<f64>, LinalgErr
         .ok_or(LinalgError::NotStabilizable)
 }
 
-/// One step of the sign iteration on the column-major `2n×2n` `ws`, given
-/// `N = −W⁻¹` in `vs`: `W ← (c W + c⁻¹ J W⁻¹ J)/2` with
+/// One step of the sign iteration on the upper triangle of the
+/// column-major `2n×2n` `ws`, given `N = −W⁻¹` in the upper triangle of
+/// `vs` (`row`: scratch of `n`):
+/// `W ← (c W + c⁻¹ J W⁻¹ J)/2` with
 /// `J W⁻¹ J = −J N J = [[N₂₂, −N₂₁], [−N₁₂, N₁₁]]`, column by column
-/// (`hc = c/2`, `hic = 1/(2c)`); `W` and `N` are exactly symmetric, hence
-/// so is the update. Returns `(‖ΔW‖², ‖W_new‖²)` (Frobenius, for the
-/// relative change). Compiled for AVX2 where the CPU has it (no fused
-/// multiply-adds: the same bits; in the baseline build the step was 1.5 %
-/// of a dense 12-state CARE's instructions more).
-fn sign_step(ws: &mut [f64], vs: &[f64], n: usize, hc: f64, hic: f64) -> (f64, f64) {
+/// (`hc = c/2`, `hic = 1/(2c)`). `W` and `N` are exactly symmetric, hence
+/// so is the update: the lower triangle of `ws` is left as it was (the
+/// sweep reads only the upper one; the caller mirrors `W` at the end).
+/// Returns `(‖ΔW‖², ‖W_new‖²)` (Frobenius, for the relative change), the
+/// entries above the diagonal counted twice. Compiled for AVX2 where the
+/// CPU has it (no fused multiply-adds: the same bits).
+fn sign_step(
+    ws: &mut [f64],
+    vs: &[f64],
+    row: &mut [f64],
+    n: usize,
+    hc: f64,
+    hic: f64,
+) -> (f64, f64) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, the only feature the function enables.
-        return unsafe { sign_step_avx2(ws, vs, n, hc, hic) };
+        return unsafe { sign_step_avx2(ws, vs, row, n, hc, hic) };
     }
-    sign_step_body(ws, vs, n, hc, hic)
+    sign_step_body(ws, vs, row, n, hc, hic)
 }
 
 /// [`sign_step_body`] compiled for AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn sign_step_avx2(ws: &mut [f64], vs: &[f64], n: usize, hc: f64, hic: f64) -> (f64, f64) {
-    sign_step_body(ws, vs, n, hc, hic)
+unsafe fn sign_step_avx2(
+    ws: &mut [f64],
+    vs: &[f64],
+    row: &mut [f64],
+    n: usize,
+    hc: f64,
+    hic: f64,
+) -> (f64, f64) {
+    sign_step_body(ws, vs, row, n, hc, hic)
 }
 
 /// The step of [`sign_step`], inlined into each instruction-set variant.
+/// Column `j < n` (block `W₁₁`) takes rows `0..=j` of `N₂₂`'s column `j`;
+/// column `j ≥ n` takes `−N₂₁`'s column `j − n`, which is row `j − n` of
+/// `N₁₂` (gathered into `row`), for its rows `0..n` (`W₁₂`), and rows
+/// `0..=j − n` of `N₁₁`'s column `j − n` for the rest (`W₂₂`).
 #[inline(always)]
-fn sign_step_body(ws: &mut [f64], vs: &[f64], n: usize, hc: f64, hic: f64) -> (f64, f64) {
+fn sign_step_body(
+    ws: &mut [f64],
+    vs: &[f64],
+    row: &mut [f64],
+    n: usize,
+    hc: f64,
+    hic: f64,
+) -> (f64, f64) {
     let n2 = 2 * n;
-    let (mut diff2, mut norm2) = (0.0, 0.0);
-    for j in 0..n2 {
-        let (jj, sgn) = if j < n { (j + n, 1.0) } else { (j - n, -1.0) };
-        let (top, bot) = ws[j * n2..(j + 1) * n2].split_at_mut(n);
-        let vcol = &vs[jj * n2..(jj + 1) * n2];
-        let (vtop, vbot) = vcol.split_at(n);
-        let (d1, n1) = combine(top, vbot, hc, sgn * hic);
-        let (d2, n2_) = combine(bot, vtop, hc, -sgn * hic);
-        diff2 += d1 + d2;
-        norm2 += n1 + n2_;
-    }
-    (diff2, norm2)
-}
-
-/// `x ← α x + β v` elementwise; returns `(‖Δx‖², ‖x_new‖²)`. Four partial
-/// sums per quantity break the floating-point dependency chain, so the loop
-/// vectorizes.
-#[inline(always)]
-fn combine(x: &mut [f64], v: &[f64], alpha: f64, beta: f64) -> (f64, f64) {
-    let (mut d2, mut n2) = ([0.0; 4], [0.0; 4]);
-    let mut xc = x.chunks_exact_mut(4);
-    let mut vc = v.chunks_exact(4);
-    for (xs, vs) in (&mut xc).zip(&mut vc) {
-        for l in 0..4 {
-            let new = alpha * xs[l] + beta * vs[l];
-            let d = new - xs[l];
-            d2[l] += d * d;
-            n2[l] += new * new;
-            xs[l] = new;
-        }
-    }
-    for (xi, vi) in xc.into_remainder().iter_mut().zip(vc.remainder()) {
-        let new = alpha * *xi + beta * vi;
-        let d = new - *xi;
-        d2[0] += d * d;
-        n2[0] += new * new;
-        *xi = new;
+    // Entries above the diagonal, and on it.
+    let (mut off, mut diag) = (Sums::default(), Sums::default());
+    for (j, col) in ws.chunks_exact_mut(n2).enumerate() {
+        let (x, d) = if j < n {
+            let v = &vs[(j + n) * n2 + n..];
+            let (above, d) = col[..=j].split_at_mut(j);
+            off.combine(above, v, hc, hic);
+            (d, &v[j..])
+        } else {
+            let jj = j - n;
+            let (top, bot) = col.split_at_mut(n);
+            for (r, ncol) in row.iter_mut().zip(vs[n * n2..].chunks_exact(n2)) {
+                *r = ncol[jj];
+            }
+            off.combine(top, row, hc, -hic);
+            let v = &vs[jj * n2..];
+            let (above, d) = bot[..=jj].split_at_mut(jj);
+            off.combine(above, v, hc, hic);
+            (d, &v[jj..])
+        };
+        diag.combine(x, v_first(d), hc, hic);
     }
     (
-        (d2[0] + d2[1]) + (d2[2] + d2[3]),
-        (n2[0] + n2[1]) + (n2[2] + n2[3]),
+        2.0 * off.change() + diag.change(),
+        2.0 * off.norm() + diag.norm(),
     )
+}
+
+/// `v[..1]`: the diagonal entry's source.
+#[inline(always)]
+fn v_first(v: &[f64]) -> &[f64] {
+    &v[..1]
+}
+
+/// Sums of squares of the changes and of the new entries over four lanes
+/// (entry `4i + l` of a run into lane `l`, the last `len mod 4` into lane
+/// 0): the partial sums break the floating-point dependency chain.
+#[derive(Default)]
+struct Sums {
+    d: [f64; 4],
+    s: [f64; 4],
+}
+
+impl Sums {
+    /// `x ← α x + β v` elementwise, adding the squares of the changes and
+    /// of the new entries.
+    #[inline(always)]
+    fn combine(&mut self, x: &mut [f64], v: &[f64], alpha: f64, beta: f64) {
+        let v = &v[..x.len()];
+        let mut xc = x.chunks_exact_mut(4);
+        let mut vc = v.chunks_exact(4);
+        for (xs, vs) in (&mut xc).zip(&mut vc) {
+            for l in 0..4 {
+                let new = alpha * xs[l] + beta * vs[l];
+                let d = new - xs[l];
+                self.d[l] += d * d;
+                self.s[l] += new * new;
+                xs[l] = new;
+            }
+        }
+        for (xi, vi) in xc.into_remainder().iter_mut().zip(vc.remainder()) {
+            let new = alpha * *xi + beta * vi;
+            let d = new - *xi;
+            self.d[0] += d * d;
+            self.s[0] += new * new;
+            *xi = new;
+        }
+    }
+
+    fn change(&self) -> f64 {
+        (self.d[0] + self.d[1]) + (self.d[2] + self.d[3])
+    }
+
+    fn norm(&self) -> f64 {
+        (self.s[0] + self.s[1]) + (self.s[2] + self.s[3])
+    }
 }

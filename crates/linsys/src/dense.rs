@@ -213,9 +213,9 @@ impl SymInvWork {
 
 /// Overwrites the symmetric column-major `n×n` matrix `a` by `−a⁻¹`, by the
 /// symmetric Gauss–Jordan *sweep* (principal pivot transform) with
-/// Bunch–Kaufman 1×1/2×2 diagonal pivoting. Only the values of the upper
-/// triangle of `a` matter (the lower one is scratch until the end); on
-/// return both triangles hold the (exactly symmetric) result.
+/// Bunch–Kaufman 1×1/2×2 diagonal pivoting, on the upper triangle: only
+/// its values matter, and on return it holds the result; the lower one is
+/// scratch ([`mirror_upper`] makes the result whole).
 ///
 /// Sweeping pivot block `p` maps `[[D, Bᵀ], [B, C]]` to
 /// `[[−D⁻¹, D⁻¹Bᵀ], [B D⁻¹, C − B D⁻¹ Bᵀ]]`; sweeps commute, no row or
@@ -396,14 +396,6 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork, pairs: bool
     if let Some((p1, inv1)) = pending {
         flush(a, n, (p1, inv1), c1, u1);
     }
-    // Mirror the upper triangle into the lower one: column j below the
-    // diagonal from row j of the columns after it.
-    for j in 0..n {
-        let (lo, hi) = a.split_at_mut((j + 1) * n);
-        for (x, col) in lo[j * n + j + 1..].iter_mut().zip(hi.chunks_exact(n)) {
-            *x = col[j];
-        }
-    }
     // Overflow inside the updates is not checked here: the caller sees it as a
     // non-finite norm of the result.
     let logdet = acc + mant.ln();
@@ -464,6 +456,19 @@ fn flush(a: &mut [f64], n: usize, (p1, inv1): (usize, f64), c1: &[f64], u1: &mut
     sub_outer(a, n, c1, u1, Columns::Upper);
     u1[p1] = -inv1;
     scatter_column(a, n, p1, u1);
+}
+
+/// Copies the upper triangle of the column-major `n×n` `a` into the lower
+/// one: column `j` below the diagonal from row `j` of the columns after it
+/// (`chunks_exact` lets the compiler drop the bounds checks an index
+/// `j + i n` needs).
+pub(crate) fn mirror_upper(a: &mut [f64], n: usize) {
+    for j in 0..n {
+        let (lo, hi) = a.split_at_mut((j + 1) * n);
+        for (x, col) in lo[j * n + j + 1..].iter_mut().zip(hi.chunks_exact(n)) {
+            *x = col[j];
+        }
+    }
 }
 
 /// Rows per chunk of the updates of the sweep and of Gauss–Jordan, and the
@@ -1029,6 +1034,7 @@ mod tests {
             let mut a = m.clone();
             let mut w = SymInvWork::new(n);
             let logdet = sym_neg_inverse_in_place(a.as_mut_slice(), n, &mut w).unwrap();
+            mirror_upper(a.as_mut_slice(), n);
             let id = -(&m * &a);
             assert!((id - DMatrix::identity(n, n)).norm() < 1e-11, "n={n}");
             assert_eq!(a, a.transpose());
@@ -1056,6 +1062,8 @@ mod tests {
             let mut w = SymInvWork::new(n);
             let dx = sym_neg_inverse_in_place(sym.as_mut_slice(), n, &mut w);
             let dy = sym_neg_inverse_in_place(upper.as_mut_slice(), n, &mut w);
+            mirror_upper(sym.as_mut_slice(), n);
+            mirror_upper(upper.as_mut_slice(), n);
             assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {n}");
             assert!(crate::test_matrices::same_bits(&sym, &upper), "n = {n}");
         }
@@ -1072,6 +1080,8 @@ mod tests {
             let (mut x, mut y) = (a.clone(), a.clone());
             let dx = sym_neg_inverse_in_place(x.as_mut_slice(), n, &mut w);
             let dy = sym_neg_inverse_body(y.as_mut_slice(), n, &mut w, n <= ROW_BLOCKS_UP_TO);
+            mirror_upper(x.as_mut_slice(), n);
+            mirror_upper(y.as_mut_slice(), n);
             assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {n}");
             assert!(
                 x.iter()
@@ -1128,6 +1138,8 @@ mod tests {
                 let (mut x, mut y) = (m.clone(), m.clone());
                 let dx = sym_neg_inverse_body(x.as_mut_slice(), k, &mut w, true);
                 let dy = sym_neg_inverse_body(y.as_mut_slice(), k, &mut w, false);
+                mirror_upper(x.as_mut_slice(), k);
+                mirror_upper(y.as_mut_slice(), k);
                 assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {k}");
                 assert!(same_bits(&x, &y), "n = {k}");
             }
