@@ -20,7 +20,9 @@
 //!    its inverse is computed by a symmetric Gauss–Jordan sweep with
 //!    Bunch–Kaufman pivoting on one triangle (`n³` flops for order `n`, half
 //!    of Gauss–Jordan with partial pivoting), and `ln|det|` is accumulated
-//!    from its pivots, so the scale never overflows.
+//!    from its pivots, so the scale never overflows. The iteration keeps
+//!    the upper triangle of `W` only (the sweep reads nothing else) and
+//!    mirrors it once it has converged.
 //! 3. `P` solves `(W + J) [I; P] = 0` (the stable invariant subspace is the
 //!    kernel of `sign(H) + I`). First by its second block row alone,
 //!    `W₂₂ P = I − W₂₁` with the symmetric `W₂₂ = −sign(H)₁₂` (Cholesky of

@@ -16,8 +16,10 @@
 //! Zen 5 VM.) Gauss–Jordan ([`invert_in_place`]) is compiled the same way.
 //! Both apply each pivot's rank-one update through [`sub_outer`]: up to
 //! order 64 ([`ROW_BLOCKS_UP_TO`]) row block by row block ([`CHUNK`] rows
-//! across the columns, then a scalar tail of `n mod 8` rows), above it
-//! column by column; the same bits either way.
+//! across the columns, then half a chunk and a scalar tail for the last
+//! `n mod 8` rows), above it column by column; the same bits either way.
+//! Up to that order the sweep also takes two consecutive 1×1 pivots in one
+//! pass ([`sub_outer2_upper`]), again with the bits of one at a time.
 
 use nalgebra::DMatrix;
 
@@ -485,7 +487,7 @@ enum Columns {
     /// Those of the upper triangle (the symmetric sweep). Rows below the
     /// diagonal inside the diagonal's chunk are updated too, as scratch, so
     /// that every update above the last `n mod 8` rows is a whole chunk:
-    /// nothing reads them before the sweep's final mirror overwrites them.
+    /// the sweep never reads its lower triangle.
     Upper,
 }
 
@@ -810,7 +812,8 @@ enum Pivot {
 /// rows `0..=k` from column `k`, the rest along row `k` (entry `k` of each
 /// later column: `chunks_exact` lets the compiler drop the bounds checks an
 /// index `k + i n` needed, 0.93× the sweep's instructions at n = 24 with
-/// the scatter and the final mirror written the same way).
+/// the scatter and the mirror, then part of the sweep, written the same
+/// way).
 #[inline(always)]
 fn gather_column(a: &[f64], n: usize, k: usize, out: &mut [f64]) {
     out[..=k].copy_from_slice(&a[k * n..k * n + k + 1]);
