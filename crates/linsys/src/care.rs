@@ -486,11 +486,12 @@ fn sign_step_body(
     // Entries above the diagonal, and on it.
     let (mut off, mut diag) = (Sums::default(), Sums::default());
     for (j, col) in ws.chunks_exact_mut(n2).enumerate() {
-        let (x, d) = if j < n {
+        // The diagonal entry of W and the entry of N it takes.
+        let (w_diag, n_diag) = if j < n {
             let v = &vs[(j + n) * n2 + n..];
-            let (above, d) = col[..=j].split_at_mut(j);
+            let (above, w_diag) = col[..=j].split_at_mut(j);
             off.combine(above, v, hc, hic);
-            (d, &v[j..])
+            (w_diag, &v[j..=j])
         } else {
             let jj = j - n;
             let (top, bot) = col.split_at_mut(n);
@@ -499,22 +500,16 @@ fn sign_step_body(
             }
             off.combine(top, row, hc, -hic);
             let v = &vs[jj * n2..];
-            let (above, d) = bot[..=jj].split_at_mut(jj);
+            let (above, w_diag) = bot[..=jj].split_at_mut(jj);
             off.combine(above, v, hc, hic);
-            (d, &v[jj..])
+            (w_diag, &v[jj..=jj])
         };
-        diag.combine(x, v_first(d), hc, hic);
+        diag.combine(w_diag, n_diag, hc, hic);
     }
     (
         2.0 * off.change() + diag.change(),
         2.0 * off.norm() + diag.norm(),
     )
-}
-
-/// `v[..1]`: the diagonal entry's source.
-#[inline(always)]
-fn v_first(v: &[f64]) -> &[f64] {
-    &v[..1]
 }
 
 /// Sums of squares of the changes and of the new entries over four lanes
@@ -527,8 +522,9 @@ struct Sums {
 }
 
 impl Sums {
-    /// `x ← α x + β v` elementwise, adding the squares of the changes and
-    /// of the new entries.
+    /// `x ← α x + β v` elementwise (over `x`, with the first `x.len()`
+    /// entries of `v`), adding the squares of the changes and of the new
+    /// entries.
     #[inline(always)]
     fn combine(&mut self, x: &mut [f64], v: &[f64], alpha: f64, beta: f64) {
         let v = &v[..x.len()];

@@ -16,8 +16,9 @@
 //! Zen 5 VM.) Gauss–Jordan ([`invert_in_place`]) is compiled the same way.
 //! Both apply each pivot's rank-one update through [`sub_outer`]: up to
 //! order 64 ([`ROW_BLOCKS_UP_TO`]) row block by row block ([`CHUNK`] rows
-//! across the columns, then half a chunk and a scalar tail for the last
-//! `n mod 8` rows), above it column by column; the same bits either way.
+//! across the columns, then the last `n mod 8` rows: half a chunk and a
+//! scalar rest where no factor is zero, one by one otherwise), above it
+//! column by column; the same bits either way.
 //! Up to that order the sweep also takes two consecutive 1×1 pivots in one
 //! pass ([`sub_outer2_upper`]), again with the bits of one at a time.
 
@@ -188,12 +189,15 @@ fn gauss_jordan(a: &mut [f64], n: usize, w: &mut GaussJordanWork) -> Option<()> 
 const BK_ALPHA: f64 = 0.640_388_203_202_208_5;
 
 /// Scratch buffers of [`sym_neg_inverse_in_place`] for matrices of order `n`.
+/// The six vectors are interchangeable scratch of order `n`: the sweep
+/// names them by role (the pivot's column and factors `cp`, `up`; a second
+/// column `cr`, `ur`; the pending pivot's `c1`, `u1`, see
+/// [`sym_neg_inverse_body`]) and swaps buffers between roles.
 pub(crate) struct SymInvWork {
     cp: Vec<f64>,
     cr: Vec<f64>,
     up: Vec<f64>,
     ur: Vec<f64>,
-    /// The pending pivot's column and factors (see [`sym_neg_inverse_body`]).
     c1: Vec<f64>,
     u1: Vec<f64>,
     active: Vec<usize>,
@@ -283,8 +287,8 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork, pairs: bool
     let (mut mant, mut acc) = (1.0f64, 0.0f64);
     while let Some(&k) = active.last() {
         gather_column(a, n, k, cp);
-        if let Some((p1, inv1)) = pending {
-            apply_pending(cp, k, (p1, inv1), c1, u1);
+        if let Some((p1, _)) = pending {
+            apply_pending(cp, k, p1, c1, u1);
         }
         // λ = largest off-diagonal magnitude of column k in the unswept part.
         let (mut lambda, mut r) = (0.0f64, k);
@@ -303,8 +307,8 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork, pairs: bool
             Pivot::One(k)
         } else {
             gather_column(a, n, r, cr);
-            if let Some((p1, inv1)) = pending {
-                apply_pending(cr, r, (p1, inv1), c1, u1);
+            if let Some((p1, _)) = pending {
+                apply_pending(cr, r, p1, c1, u1);
             }
             let sigma = active
                 .iter()
@@ -410,7 +414,7 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork, pairs: bool
 /// `k` of column `i` for `i > k`, `x − c₁ₖ u₁ᵢ` (`u₁` has no zero, so no
 /// entry is skipped); entry `p₁` is its scatter's, `u₁ₖ`.
 #[inline(always)]
-fn apply_pending(col: &mut [f64], k: usize, (p1, _inv1): (usize, f64), c1: &[f64], u1: &[f64]) {
+fn apply_pending(col: &mut [f64], k: usize, p1: usize, c1: &[f64], u1: &[f64]) {
     let fk = u1[k];
     for (x, c) in col[..=k].iter_mut().zip(&c1[..=k]) {
         *x -= c * fk;
@@ -441,7 +445,7 @@ fn apply_with_pending(
     sub_outer2_upper(a, n, (c1, u1), (c, u));
     u1[p1] = -inv1;
     let (c_p1, u_p1) = (c[p1], u[p1]);
-    let column = a[p1 * n..=p1 * (n + 1)].iter_mut();
+    let column = a[p1 * n..p1 * n + p1 + 1].iter_mut();
     for (x, (s, ci)) in column.zip(u1[..=p1].iter().zip(&c[..=p1])) {
         *x = s - ci * u_p1;
     }
@@ -1103,6 +1107,7 @@ mod tests {
     #[test]
     fn symmetric_sweep_in_pairs_has_the_bits_of_one_pivot_at_a_time() {
         use crate::test_matrices::{same_bits, xorshift_matrix};
+        let mut cases = after_a_pending_pivot();
         for n in [1, 2, 3, 5, 8, 12, 13, 24, 31, 64] {
             let a = xorshift_matrix(n, n, 11 + n as u64);
             let dense = &a + a.transpose();
@@ -1110,6 +1115,7 @@ mod tests {
             for i in 0..n / 2 {
                 two_by_two[(i, i)] = 0.0;
             }
+            // Not symmetric: only its upper triangle is read.
             let mut sparse = dense.clone();
             for j in 0..n {
                 for i in 0..n {
@@ -1135,18 +1141,46 @@ mod tests {
                 w_sign.view_mut((h, h), (h, h)).copy_from(&g);
                 crate::validate::symmetrize(&mut w_sign);
             }
-            for m in [dense, two_by_two, sparse, w_sign] {
-                let k = m.nrows();
-                let mut w = SymInvWork::new(k);
-                let (mut x, mut y) = (m.clone(), m.clone());
-                let dx = sym_neg_inverse_body(x.as_mut_slice(), k, &mut w, true);
-                let dy = sym_neg_inverse_body(y.as_mut_slice(), k, &mut w, false);
-                mirror_upper(x.as_mut_slice(), k);
-                mirror_upper(y.as_mut_slice(), k);
-                assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "n = {k}");
-                assert!(same_bits(&x, &y), "n = {k}");
-            }
+            cases.extend([dense, two_by_two, sparse, w_sign]);
         }
+        for m in cases {
+            let k = m.nrows();
+            let mut w = SymInvWork::new(k);
+            let (mut x, mut y) = (m.clone(), m.clone());
+            let dx = sym_neg_inverse_body(x.as_mut_slice(), k, &mut w, true);
+            let dy = sym_neg_inverse_body(y.as_mut_slice(), k, &mut w, false);
+            mirror_upper(x.as_mut_slice(), k);
+            mirror_upper(y.as_mut_slice(), k);
+            assert_eq!(dx.map(f64::to_bits), dy.map(f64::to_bits), "{m}");
+            assert!(same_bits(&x, &y), "{m}");
+        }
+    }
+
+    /// 4×4 matrices (exact in binary) whose first pivot (`a₀₀ = 4`, the
+    /// column `0.5`, so the factors `1, 0.125, 0.125, 0.125`) is left
+    /// pending and whose second is then, in turn: a 2×2 pivot (the Schur
+    /// complement's `s₁₁ = s₂₂ = 0`, `s₁₂ = 2.9375`), which applies the
+    /// pending pivot alone; a 1×1 pivot at `r = 2 ≠ k = 1` (`s₂₂ = 9.9375`),
+    /// paired with it; a 1×1 pivot whose factors have a zero (`s₁₃ = 0`),
+    /// which applies it alone.
+    fn after_a_pending_pivot() -> Vec<DMatrix<f64>> {
+        let with = |a11: f64, a12: f64, a13: f64, a22: f64| {
+            DMatrix::from_row_slice(
+                4,
+                4,
+                &[
+                    4.0, 0.5, 0.5, 0.5, //
+                    0.5, a11, a12, a13, //
+                    0.5, a12, a22, 1.0, //
+                    0.5, a13, 1.0, 5.0,
+                ],
+            )
+        };
+        vec![
+            with(0.0625, 3.0, 1.0, 0.0625),
+            with(0.0625, 3.0, 1.0, 10.0),
+            with(8.0, 1.0, 0.0625, 6.0),
+        ]
     }
 
     #[test]

@@ -105,8 +105,7 @@ pub(crate) fn stable_lyapunov_by_sign(
         if !mu.is_finite() || mu == 0.0 {
             return None;
         }
-        // Cₖ₊₁ = (μCₖ + Fₖ⁻ᵀ Cₖ Fₖ⁻¹/μ)/2 and Fₖ₊₁ in place, with the
-        // change of F in the same pass.
+        // Cₖ₊₁ = (μCₖ + Fₖ⁻ᵀ Cₖ Fₖ⁻¹/μ)/2 in place.
         let fic = faer_product(&fi, true, &faer_product(&ck, false, &fi));
         average(ck.as_mut_slice(), fic.as_slice(), mu);
         // Fₖ₊₁ into `fi`, then the change entry by entry, in order.
