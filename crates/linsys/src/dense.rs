@@ -622,11 +622,11 @@ fn sub_outer_by_row_blocks_skipping<const SKIP_ZEROS: bool>(
     }
 }
 
-/// `A ← (A − c₁ f₁ᵀ) − c₂ f₂ᵀ` on the upper triangle, row block by row
-/// block as [`sub_outer_by_row_blocks`] (the same entries), each entry
-/// `(x − c₁ᵢ·f₁ⱼ) − c₂ᵢ·f₂ⱼ`: the bits of the two rank-one passes, with one
-/// load and store per entry instead of two. No factor may be zero (the
-/// passes would skip its column).
+/// `A ← (A − c₁ f₁ᵀ) − c₂ f₂ᵀ` on the upper triangle
+/// ([`rank_two_by_row_blocks`]), each entry `(x − c₁ᵢ·f₁ⱼ) − c₂ᵢ·f₂ⱼ`: the
+/// bits of the two rank-one passes, with one load and store per entry
+/// instead of two. No factor may be zero (the passes would skip its
+/// column).
 #[inline(always)]
 fn sub_outer2_upper(
     a: &mut [f64],
@@ -634,30 +634,9 @@ fn sub_outer2_upper(
     (c1, f1): (&[f64], &[f64]),
     (c2, f2): (&[f64], &[f64]),
 ) {
-    let whole = n / CHUNK * CHUNK;
-    for r0 in (0..whole).step_by(CHUNK) {
-        let (b1, b2) = (chunk(&c1[r0..]), chunk(&c2[r0..]));
-        let cols = a[r0 * n..].chunks_exact_mut(n);
-        for (col, (&g1, &g2)) in cols.zip(f1[r0..n].iter().zip(&f2[r0..n])) {
-            if let Some((x, _)) = col[r0..].split_first_chunk_mut::<CHUNK>() {
-                let mut v: [f64; CHUNK] = *x;
-                for l in 0..CHUNK {
-                    v[l] -= b1[l] * g1;
-                }
-                for l in 0..CHUNK {
-                    v[l] -= b2[l] * g2;
-                }
-                *x = v;
-            }
-        }
-    }
-    let cols = a[whole * n..].chunks_exact_mut(n);
-    for (col, (&g1, &g2)) in cols.zip(f1[whole..n].iter().zip(&f2[whole..n])) {
-        let tail = c1[whole..n].iter().zip(&c2[whole..n]);
-        for (x, (a, b)) in col[whole..].iter_mut().zip(tail) {
-            *x = (*x - a * g1) - b * g2;
-        }
-    }
+    rank_two_by_row_blocks(a, n, (c1, c2), (f1, f2), |x, (p, q), (g, h)| {
+        (x - p * g) - q * h
+    });
 }
 
 /// `A ← A − (c₁ f₁ᵀ + c₂ f₂ᵀ)` on the upper triangle (a 2×2 pivot of the
@@ -691,14 +670,23 @@ fn sub_outer_pair_by_columns(
     }
 }
 
-/// [`sub_outer_pair_upper`] row block by row block, as
-/// [`sub_outer_by_row_blocks`].
+/// [`sub_outer_pair_upper`] row block by row block
+/// ([`rank_two_by_row_blocks`]), each entry `x − (c₁ᵢ·f₁ⱼ + c₂ᵢ·f₂ⱼ)`.
 #[inline(always)]
-fn sub_outer_pair_by_row_blocks(
+fn sub_outer_pair_by_row_blocks(a: &mut [f64], n: usize, c: (&[f64], &[f64]), f: (&[f64], &[f64])) {
+    rank_two_by_row_blocks(a, n, c, f, |x, (p, q), (g, h)| x - (p * g + q * h));
+}
+
+/// The traversal of the rank-two updates on the upper triangle, row block
+/// by row block as [`sub_outer_by_row_blocks`] (the same entries): each
+/// entry `x` at row `i` of column `j` becomes `entry(x, (c₁ᵢ, c₂ᵢ), (f₁ⱼ, f₂ⱼ))`.
+#[inline(always)]
+fn rank_two_by_row_blocks(
     a: &mut [f64],
     n: usize,
     (c1, c2): (&[f64], &[f64]),
     (f1, f2): (&[f64], &[f64]),
+    entry: impl Fn(f64, (f64, f64), (f64, f64)) -> f64,
 ) {
     let whole = n / CHUNK * CHUNK;
     for r0 in (0..whole).step_by(CHUNK) {
@@ -706,10 +694,10 @@ fn sub_outer_pair_by_row_blocks(
         let cols = a[r0 * n..].chunks_exact_mut(n);
         for (col, (&g1, &g2)) in cols.zip(f1[r0..n].iter().zip(&f2[r0..n])) {
             // `chunks_exact_mut(n)` gives whole columns: the chunk is there.
-            if let Some((x, _)) = col[r0..].split_first_chunk_mut() {
+            if let Some((x, _)) = col[r0..].split_first_chunk_mut::<CHUNK>() {
                 let mut v: [f64; CHUNK] = *x;
                 for l in 0..CHUNK {
-                    v[l] -= b1[l] * g1 + b2[l] * g2;
+                    v[l] = entry(v[l], (b1[l], b2[l]), (g1, g2));
                 }
                 *x = v;
             }
@@ -718,8 +706,8 @@ fn sub_outer_pair_by_row_blocks(
     let cols = a[whole * n..].chunks_exact_mut(n);
     for (col, (&g1, &g2)) in cols.zip(f1[whole..n].iter().zip(&f2[whole..n])) {
         let tail = c1[whole..n].iter().zip(&c2[whole..n]);
-        for (x, (a, b)) in col[whole..].iter_mut().zip(tail) {
-            *x -= a * g1 + b * g2;
+        for (x, (&p, &q)) in col[whole..].iter_mut().zip(tail) {
+            *x = entry(*x, (p, q), (g1, g2));
         }
     }
 }
