@@ -346,7 +346,7 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork, pairs: bool
                     }
                     _ => {
                         if let Some((p1, inv1)) = pending.take() {
-                            flush(a, n, (p1, inv1), c1, u1);
+                            apply_one(a, n, (p1, inv1), c1, u1);
                         }
                         if fusable {
                             // Left pending for the next pivot's pass.
@@ -354,10 +354,7 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork, pairs: bool
                             std::mem::swap(&mut up, &mut u1);
                             pending = Some((p, inv));
                         } else {
-                            // A −= c cᵀ/d on the upper triangle.
-                            sub_outer(a, n, cp, up, Columns::Upper);
-                            up[p] = -inv;
-                            scatter_column(a, n, p, up);
+                            apply_one(a, n, (p, inv), cp, up);
                         }
                     }
                 }
@@ -365,7 +362,7 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork, pairs: bool
             }
             Pivot::Two(p, r) => {
                 if let Some((p1, inv1)) = pending.take() {
-                    flush(a, n, (p1, inv1), c1, u1);
+                    apply_one(a, n, (p1, inv1), c1, u1);
                 }
                 // D = [[a, b], [b, c]]; with |b| dominant, D⁻¹ = (t/b)·[[c/b, −1], [−1, a/b]],
                 // t = 1/((a/b)(c/b) − 1), det D = b²/t (LAPACK dsytf2).
@@ -400,7 +397,7 @@ fn sym_neg_inverse_body(a: &mut [f64], n: usize, w: &mut SymInvWork, pairs: bool
         }
     }
     if let Some((p1, inv1)) = pending {
-        flush(a, n, (p1, inv1), c1, u1);
+        apply_one(a, n, (p1, inv1), c1, u1);
     }
     // Overflow inside the updates is not checked here: the caller sees it as a
     // non-finite norm of the result.
@@ -455,13 +452,15 @@ fn apply_with_pending(
     }
 }
 
-/// Applies the pending pivot `p₁` alone: its pass and its scatter (`u₁`
-/// becomes the scattered vector).
+/// Applies the 1×1 pivot `p` (column `c`, factors `u = c/d`, `inv = 1/d`)
+/// alone, a pending one or one that is not paired: `A −= c uᵀ` on the upper
+/// triangle, then its scatter (`u` becomes the scattered vector, `−1/d` at
+/// `p`).
 #[inline(always)]
-fn flush(a: &mut [f64], n: usize, (p1, inv1): (usize, f64), c1: &[f64], u1: &mut [f64]) {
-    sub_outer(a, n, c1, u1, Columns::Upper);
-    u1[p1] = -inv1;
-    scatter_column(a, n, p1, u1);
+fn apply_one(a: &mut [f64], n: usize, (p, inv): (usize, f64), c: &[f64], u: &mut [f64]) {
+    sub_outer(a, n, c, u, Columns::Upper);
+    u[p] = -inv;
+    scatter_column(a, n, p, u);
 }
 
 /// Copies the upper triangle of the column-major `n×n` `a` into the lower

@@ -105,9 +105,10 @@ pub(crate) fn stable_lyapunov_by_sign(
         if !mu.is_finite() || mu == 0.0 {
             return None;
         }
-        // Cₖ₊₁ = (μCₖ + Fₖ⁻ᵀ Cₖ Fₖ⁻¹/μ)/2 in place.
-        let fic = faer_product(&fi, true, &faer_product(&ck, false, &fi));
-        average(ck.as_mut_slice(), fic.as_slice(), mu);
+        // Cₖ₊₁ = (μCₖ + Fₖ⁻ᵀ Cₖ Fₖ⁻¹/μ)/2, into the product.
+        let mut fic = faer_product(&fi, true, &faer_product(&ck, false, &fi));
+        average_into(fic.as_mut_slice(), ck.as_slice(), mu);
+        ck = fic;
         // Fₖ₊₁ into `fi`, then the change entry by entry, in order.
         average_into(fi.as_mut_slice(), fk.as_slice(), mu);
         let (mut diff2, mut norm2) = (0.0, 0.0);
@@ -133,16 +134,10 @@ pub(crate) fn stable_lyapunov_by_sign(
     None
 }
 
-/// `x ← (μx + y/μ)/2` entry by entry (a slice loop, which the compiler
-/// vectorizes, divisions included; through nalgebra's `zip_apply` it had
-/// been one entry at a time).
-fn average(x: &mut [f64], y: &[f64], mu: f64) {
-    for (x, y) in x.iter_mut().zip(y) {
-        *x = (*x * mu + y / mu) * 0.5;
-    }
-}
-
-/// `y ← (μx + y/μ)/2` entry by entry, as [`average`] with the result in `y`.
+/// `y ← (μx + y/μ)/2` entry by entry, for an iterate `x` and its
+/// transformed inverse `y` (a slice loop, which the compiler vectorizes,
+/// divisions included; through nalgebra's `zip_apply` it had been one
+/// entry at a time).
 fn average_into(y: &mut [f64], x: &[f64], mu: f64) {
     for (y, x) in y.iter_mut().zip(x) {
         *y = (*x * mu + *y / mu) * 0.5;
