@@ -51,6 +51,7 @@ use super::dense::{SymInvWork, mirror_upper, sym_neg_inverse_in_place};
 use super::error::LinalgError;
 use super::lyapunov::{lyap_unchecked, rel};
 use super::lyapunov_sign::{SCALING_OFF, settled, stable_lyapunov_by_sign};
+use super::norm::frobenius;
 use super::refine::{ACCEPT_TOL, refine};
 use super::solution::RiccatiSolution;
 use super::validate::{
@@ -174,8 +175,9 @@ fn independent_residual(
         return f64::NAN;
     };
     let quad = bt_p.transpose() * gain;
-    let res = &pa + pa.transpose() - &quad + &inp.q;
-    rel(res.norm(), inp.q.norm() + 2.0 * pa.norm() + quad.norm())
+    let den = frobenius(&inp.q) + 2.0 * frobenius(&pa) + frobenius(&quad);
+    let res = riccati_sum(pa, &quad, &inp.q, false);
+    rel(frobenius(&res), den)
 }
 
 /// [`solve_care`] without the structural decomposition (tests compare with it).
@@ -204,7 +206,7 @@ fn solve_whole(
     let (at, qt, f) = eliminate_cross_term(a, b, inp, n);
     let g = &f * f.transpose();
 
-    let (gn, qn) = (g.norm(), qt.norm());
+    let (gn, qn) = (frobenius(&g), frobenius(&qt));
     let s = if gn > 0.0 && qn > 0.0 {
         (qn / gn).sqrt()
     } else {
@@ -248,7 +250,7 @@ fn solve_whole(
         best,
         MAX_REFINE,
         |p, best| {
-            let ac = &at - &g * p;
+            let ac = &*at - &g * p;
             stable_lyapunov_by_sign(&ac, &best.res, CORRECTION_TOL, MAX_CORRECTION_ITERATIONS)
                 .or_else(|| lyap_unchecked(&ac.transpose(), &(-&best.res)).ok())
         },
@@ -298,14 +300,44 @@ fn care_residual(
     let quad = zt.transpose() * &zt;
     let mut k = zt;
     solve_lower_tr_in_place(&inp.r_chol, &mut k);
-    let mut res = &pa + pa.transpose() - &quad + &inp.q;
-    symmetrize(&mut res);
-    let den = inp.q.norm() + 2.0 * pa.norm() + quad.norm();
+    let den = frobenius(&inp.q) + 2.0 * frobenius(&pa) + frobenius(&quad);
+    let res = riccati_sum(pa, &quad, &inp.q, true);
     Residual {
-        rel: rel(res.norm(), den),
+        rel: rel(frobenius(&res), den),
         res,
         k,
     }
+}
+
+/// The Riccati residual `PA + (PA)ᵀ − quad + Q` from `PA`, the quadratic
+/// term and `Q`, in the place of `PA`, entry by entry in that order: the
+/// bits of nalgebra's `&pa + pa.transpose() - &quad + q` (and, with
+/// `symmetrize`, of [`symmetrize`] on it), without its transposed copy
+/// and intermediate matrices. Entries `(i, j)` and `(j, i)` are done
+/// together, since each reads both entries of `PA`.
+fn riccati_sum(
+    mut pa: DMatrix<f64>,
+    quad: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    symmetrize: bool,
+) -> DMatrix<f64> {
+    let n = pa.nrows();
+    let (res, quad, q) = (pa.as_mut_slice(), quad.as_slice(), q.as_slice());
+    for j in 0..n {
+        for i in 0..=j {
+            let (ij, ji) = (i + j * n, j + i * n);
+            let (x, y) = (res[ij], res[ji]);
+            let upper = ((x + y) - quad[ij]) + q[ij];
+            let lower = ((y + x) - quad[ji]) + q[ji];
+            if symmetrize && i != j {
+                let v = 0.5 * (upper + lower);
+                (res[ij], res[ji]) = (v, v);
+            } else {
+                (res[ij], res[ji]) = (upper, lower);
+            }
+        }
+    }
+    pa
 }
 
 /// Matrix sign function in Byers' symmetric form: returns `W ≈ J sign(H)` for
@@ -345,7 +377,7 @@ fn sign_function_solution(
             });
         }
         iterations += 1;
-        ninv.copy_from(&w);
+        ninv.as_mut_slice().copy_from_slice(w.as_slice());
         // ninv = N = −W⁻¹.
         let logdet = sym_neg_inverse_in_place(ninv.as_mut_slice(), n2, &mut work).ok_or(
             LinalgError::EigenvaluesOnBoundary {
@@ -388,7 +420,7 @@ fn sign_function_solution(
 fn y_from_block(w: &DMatrix<f64>, n: usize) -> Option<DMatrix<f64>> {
     let sgn = if w[(n, n)] >= 0.0 { 1.0 } else { -1.0 };
     let w22 = w.view((n, n), (n, n)) * sgn;
-    let l = cholesky_lower(&w22, 0.0)?;
+    let l = cholesky_lower(w22, 0.0)?;
     let diag = l.diagonal();
     let (lmin, lmax) = (diag.min(), diag.max());
     if lmin.is_nan() || lmin <= 1e-7 * lmax {

@@ -54,6 +54,20 @@ pub(crate) fn product(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
 /// (`matrixmultiply`), for callers without bits to keep
 /// ([`super::lyapunov_sign`]).
 pub(crate) fn faer_product(a: &DMatrix<f64>, transpose_a: bool, b: &DMatrix<f64>) -> DMatrix<f64> {
+    let rows = if transpose_a { a.ncols() } else { a.nrows() };
+    let mut c = DMatrix::<f64>::zeros(rows, b.ncols());
+    faer_product_into(&mut c, a, transpose_a, b);
+    c
+}
+
+/// [`faer_product`] into `c`, which has its shape (its entries are
+/// overwritten, not read), for loops that keep their buffers.
+pub(crate) fn faer_product_into(
+    c: &mut DMatrix<f64>,
+    a: &DMatrix<f64>,
+    transpose_a: bool,
+    b: &DMatrix<f64>,
+) {
     let a_ref = faer::MatRef::from_column_major_slice(a.as_slice(), a.nrows(), a.ncols());
     let a_ref = if transpose_a {
         a_ref.transpose()
@@ -61,7 +75,7 @@ pub(crate) fn faer_product(a: &DMatrix<f64>, transpose_a: bool, b: &DMatrix<f64>
         a_ref
     };
     let (m, n) = (a_ref.nrows(), b.ncols());
-    let mut c = DMatrix::<f64>::zeros(m, n);
+    assert_eq!(c.shape(), (m, n), "product: the output's shape differs");
     faer::linalg::matmul::matmul(
         faer::MatMut::from_column_major_slice_mut(c.as_mut_slice(), m, n),
         faer::Accum::Replace,
@@ -70,7 +84,6 @@ pub(crate) fn faer_product(a: &DMatrix<f64>, transpose_a: bool, b: &DMatrix<f64>
         1.0,
         faer::Par::Seq,
     );
-    c
 }
 
 /// `M⁻¹`, or `None` when M is singular or the inverse is not finite: from

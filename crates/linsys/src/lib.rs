@@ -41,6 +41,7 @@ mod hessenberg;
 mod lyapunov;
 mod lyapunov_sign;
 pub mod margins;
+mod norm;
 mod phi1;
 mod quasi_triangular;
 mod refine;

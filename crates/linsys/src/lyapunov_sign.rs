@@ -33,7 +33,10 @@
 
 use nalgebra::DMatrix;
 
-use super::dense::{BLOCKED_ORDER, GaussJordanWork, faer_product, inverse, invert_in_place};
+use super::dense::{
+    BLOCKED_ORDER, GaussJordanWork, faer_product, faer_product_into, inverse, invert_in_place,
+};
+use super::norm::frobenius;
 use super::validate::symmetrize;
 
 /// The relative change of the iterate below which a sign iteration's
@@ -63,8 +66,8 @@ const ACCEPT: f64 = 1e-2;
 fn accurate(f: &DMatrix<f64>, x: &DMatrix<f64>, c: &DMatrix<f64>) -> bool {
     let ftx = faer_product(f, true, x);
     let res = &ftx + ftx.transpose() + c;
-    let r = res.norm();
-    r.is_finite() && r <= ACCEPT * c.norm()
+    let r = frobenius(&res);
+    r.is_finite() && r <= ACCEPT * frobenius(c)
 }
 
 /// Solves `FᵀX + XF = −C` (`C` symmetric) for a stable `F` by the sign
@@ -81,24 +84,29 @@ pub(crate) fn stable_lyapunov_by_sign(
     tol: f64,
     max_iterations: usize,
 ) -> Option<DMatrix<f64>> {
-    // The iterates Fₖ and Cₖ.
+    let n = f.nrows();
+    // The iterates Fₖ and Cₖ, and the loop's buffers: Fₖ⁻¹ (then Fₖ₊₁),
+    // Cₖ Fₖ⁻¹ and Fₖ⁻ᵀ Cₖ Fₖ⁻¹ (then Cₖ₊₁). Below the blocked order
+    // nothing is allocated in the loop (twelve 12×12 matrices a solve had
+    // been allocated there, beyond the size glibc's thread cache keeps).
     let (mut fk, mut ck) = (f.clone(), c.clone());
+    let mut fi = DMatrix::zeros(n, n);
+    let mut cfi = DMatrix::zeros(n, n);
+    let mut next = DMatrix::zeros(n, n);
     let mut scaling = true;
     let mut last_change = f64::INFINITY;
-    let n = f.nrows();
     let mut gj = GaussJordanWork::new(n);
     for _ in 0..max_iterations {
         // Below the blocked kernels' order, Gauss–Jordan in place (nalgebra's
         // LU-based inverse took about twice its instructions at 12 states).
-        let mut fi = if n < BLOCKED_ORDER {
-            let mut m = fk.clone();
-            invert_in_place(m.as_mut_slice(), n, &mut gj)?;
-            m
+        if n < BLOCKED_ORDER {
+            fi.as_mut_slice().copy_from_slice(fk.as_slice());
+            invert_in_place(fi.as_mut_slice(), n, &mut gj)?;
         } else {
-            inverse(fk.clone())?
-        };
+            fi = inverse(fk.clone())?;
+        }
         let mu = if scaling {
-            (fi.norm() / fk.norm()).sqrt()
+            (frobenius(&fi) / frobenius(&fk)).sqrt()
         } else {
             1.0
         };
@@ -106,9 +114,10 @@ pub(crate) fn stable_lyapunov_by_sign(
             return None;
         }
         // Cₖ₊₁ = (μCₖ + Fₖ⁻ᵀ Cₖ Fₖ⁻¹/μ)/2, into the product.
-        let mut fic = faer_product(&fi, true, &faer_product(&ck, false, &fi));
-        average_into(fic.as_mut_slice(), ck.as_slice(), mu);
-        ck = fic;
+        faer_product_into(&mut cfi, &ck, false, &fi);
+        faer_product_into(&mut next, &fi, true, &cfi);
+        average_into(next.as_mut_slice(), ck.as_slice(), mu);
+        std::mem::swap(&mut ck, &mut next);
         // Fₖ₊₁ into `fi`, then the change entry by entry, in order.
         average_into(fi.as_mut_slice(), fk.as_slice(), mu);
         let (mut diff2, mut norm2) = (0.0, 0.0);

@@ -2,9 +2,12 @@
 //! definiteness tests. Definiteness is tested with a Cholesky factorization
 //! (cheap, `n³/6` flops) instead of an eigen-decomposition.
 
+use std::borrow::Cow;
+
 use nalgebra::DMatrix;
 
 use super::error::LinalgError;
+use super::norm::frobenius;
 
 /// Relative tolerance for symmetry: `‖M − Mᵀ‖_F ≤ SYM_TOL · ‖M‖_F`.
 pub(crate) const SYM_TOL: f64 = 1e-10;
@@ -31,7 +34,7 @@ pub(crate) fn check_shape(
 }
 
 pub(crate) fn check_finite(m: &DMatrix<f64>, name: &'static str) -> Result<(), LinalgError> {
-    if m.iter().all(|x| x.is_finite()) {
+    if m.as_slice().iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
         Err(LinalgError::NonFinite { matrix: name })
@@ -50,14 +53,15 @@ pub(crate) fn symmetric_part(
     name: &'static str,
 ) -> Result<DMatrix<f64>, LinalgError> {
     let n = m.nrows();
+    let s = m.as_slice();
     let mut asym = 0.0;
-    for j in 0..n {
+    for j in 1..n {
         for i in 0..j {
-            let d = m[(i, j)] - m[(j, i)];
+            let d = s[i + j * n] - s[j + i * n];
             asym += 2.0 * d * d;
         }
     }
-    let norm = m.norm();
+    let norm = frobenius(m);
     let asym = asym.sqrt();
     if asym > SYM_TOL * norm {
         return Err(LinalgError::NotSymmetric {
@@ -73,23 +77,25 @@ pub(crate) fn symmetric_part(
 /// Replaces `m` by `(m + mᵀ)/2` in place.
 pub(crate) fn symmetrize(m: &mut DMatrix<f64>) {
     let n = m.nrows();
-    for j in 0..n {
+    let s = m.as_mut_slice();
+    for j in 1..n {
         for i in 0..j {
-            let v = 0.5 * (m[(i, j)] + m[(j, i)]);
-            m[(i, j)] = v;
-            m[(j, i)] = v;
+            let v = 0.5 * (s[i + j * n] + s[j + i * n]);
+            s[i + j * n] = v;
+            s[j + i * n] = v;
         }
     }
 }
 
 /// Lower Cholesky factor `L` (`M = L Lᵀ`) of a symmetric matrix, reading only
-/// the lower triangle. Returns `None` when a pivot is not positive or is below
-/// `min_pivot`.
-pub(crate) fn cholesky_lower(m: &DMatrix<f64>, min_pivot: f64) -> Option<DMatrix<f64>> {
+/// the lower triangle, in its place (each `lᵢⱼ` overwrites `mᵢⱼ` once that
+/// has been read; the upper triangle is zeroed). Returns `None` when a
+/// pivot is not positive or is below `min_pivot`.
+pub(crate) fn cholesky_lower(mut m: DMatrix<f64>, min_pivot: f64) -> Option<DMatrix<f64>> {
     let n = m.nrows();
-    let mut l = DMatrix::<f64>::zeros(n, n);
+    let l = &mut m;
     for j in 0..n {
-        let mut d = m[(j, j)];
+        let mut d = l[(j, j)];
         for k in 0..j {
             d -= l[(j, k)] * l[(j, k)];
         }
@@ -99,14 +105,15 @@ pub(crate) fn cholesky_lower(m: &DMatrix<f64>, min_pivot: f64) -> Option<DMatrix
         let d = d.sqrt();
         l[(j, j)] = d;
         for i in j + 1..n {
-            let mut s = m[(i, j)];
+            let mut s = l[(i, j)];
             for k in 0..j {
                 s -= l[(i, k)] * l[(j, k)];
             }
             l[(i, j)] = s / d;
         }
+        l.view_mut((0, j), (j, 1)).fill(0.0);
     }
-    Some(l)
+    Some(m)
 }
 
 /// Cholesky factor of a symmetric positive definite matrix, or
@@ -119,18 +126,18 @@ pub(crate) fn cholesky_spd(
     let n = m.nrows();
     let dmax = (0..n).map(|i| m[(i, i)].abs()).fold(0.0, f64::max);
     let min_pivot = (n.max(1) as f64) * f64::EPSILON * dmax;
-    cholesky_lower(m, min_pivot).ok_or(LinalgError::NotPositiveDefinite { matrix: name })
+    cholesky_lower(m.clone(), min_pivot).ok_or(LinalgError::NotPositiveDefinite { matrix: name })
 }
 
 /// Positive-semidefiniteness test with tolerance [`PSD_TOL`].
 pub(crate) fn check_psd(m: &DMatrix<f64>, name: &'static str) -> Result<(), LinalgError> {
     let n = m.nrows();
-    let shift = PSD_TOL * m.norm().max(1e-300);
+    let shift = PSD_TOL * frobenius(m).max(1e-300);
     let mut s = m.clone();
     for i in 0..n {
         s[(i, i)] += shift;
     }
-    match cholesky_lower(&s, 0.0) {
+    match cholesky_lower(s, 0.0) {
         Some(_) => Ok(()),
         None => Err(LinalgError::NotPositiveSemidefinite { matrix: name }),
     }
@@ -235,19 +242,20 @@ pub(crate) fn riccati_inputs(
 }
 
 /// Eliminates the cross term: returns `(A − B R⁻¹ Nᵀ, Q − N R⁻¹ Nᵀ, F)` where
-/// `F = B L⁻ᵀ` (`R = L Lᵀ`) so that `B R⁻¹ Bᵀ = F Fᵀ`.
-pub(crate) fn eliminate_cross_term(
-    a: &DMatrix<f64>,
+/// `F = B L⁻ᵀ` (`R = L Lᵀ`) so that `B R⁻¹ Bᵀ = F Fᵀ`; without a cross
+/// term, `A` and `Q` themselves (borrowed, not copied).
+pub(crate) fn eliminate_cross_term<'a>(
+    a: &'a DMatrix<f64>,
     b: &DMatrix<f64>,
-    inp: &RiccatiInputs,
+    inp: &'a RiccatiInputs,
     n_cross: Option<&DMatrix<f64>>,
-) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+) -> (Cow<'a, DMatrix<f64>>, Cow<'a, DMatrix<f64>>, DMatrix<f64>) {
     // F = B L⁻ᵀ  ⇔  L Fᵀ = Bᵀ.
     let mut ft = b.transpose();
     solve_lower_in_place(&inp.r_chol, &mut ft);
     let f = ft.transpose();
     match n_cross {
-        None => (a.clone(), inp.q.clone(), f),
+        None => (Cow::Borrowed(a), Cow::Borrowed(&inp.q), f),
         Some(nc) => {
             // E = L⁻¹ Nᵀ, so N R⁻¹ Nᵀ = Eᵀ E and B R⁻¹ Nᵀ = F E.
             let mut e = nc.transpose();
@@ -255,7 +263,7 @@ pub(crate) fn eliminate_cross_term(
             let a_t = a - &f * &e;
             let mut q_t = &inp.q - e.transpose() * &e;
             symmetrize(&mut q_t);
-            (a_t, q_t, f)
+            (Cow::Owned(a_t), Cow::Owned(q_t), f)
         }
     }
 }
