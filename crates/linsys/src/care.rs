@@ -419,20 +419,38 @@ fn sign_function_solution(
 /// number above ~1e14); the caller then uses [`y_least_squares`].
 fn y_from_block(w: &DMatrix<f64>, n: usize) -> Option<DMatrix<f64>> {
     let sgn = if w[(n, n)] >= 0.0 { 1.0 } else { -1.0 };
-    let w22 = w.view((n, n), (n, n)) * sgn;
+    let w22 = scaled_block(w, n, n, sgn);
     let l = cholesky_lower(w22, 0.0)?;
     let diag = l.diagonal();
     let (lmin, lmax) = (diag.min(), diag.max());
     if lmin.is_nan() || lmin <= 1e-7 * lmax {
         return None;
     }
-    let mut y = w.view((n, 0), (n, n)) * (-sgn);
+    let mut y = scaled_block(w, n, 0, -sgn);
     for i in 0..n {
         y[(i, i)] += sgn;
     }
     solve_lower_in_place(&l, &mut y);
     solve_lower_tr_in_place(&l, &mut y);
     Some(y)
+}
+
+/// The `n×n` block of `w` from row `n` and column `col`, times `factor`,
+/// column by column on the slices (nalgebra's `view * factor` built it
+/// through an iterator, about 30 instructions an entry).
+fn scaled_block(w: &DMatrix<f64>, n: usize, col: usize, factor: f64) -> DMatrix<f64> {
+    let rows = w.nrows();
+    let mut out = DMatrix::zeros(n, n);
+    if n == 0 {
+        return out;
+    }
+    let columns = w.as_slice()[col * rows..].chunks_exact(rows);
+    for (dst, src) in out.as_mut_slice().chunks_exact_mut(n).zip(columns) {
+        for (d, s) in dst.iter_mut().zip(&src[n..2 * n]) {
+            *d = s * factor;
+        }
+    }
+    out
 }
 
 /// `Y` from `(W + J) [I; Y] = 0`, i.e. the consistent overdetermined system
