@@ -322,6 +322,7 @@ fn riccati_sum(
     symmetrize: bool,
 ) -> DMatrix<f64> {
     let n = pa.nrows();
+    debug_assert!(pa.is_square() && quad.shape() == pa.shape() && q.shape() == pa.shape());
     let (res, quad, q) = (pa.as_mut_slice(), quad.as_slice(), q.as_slice());
     for j in 0..n {
         for i in 0..=j {
@@ -604,5 +605,32 @@ impl Sums {
 
     fn norm(&self) -> f64 {
         (self.s[0] + self.s[1]) + (self.s[2] + self.s[3])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_matrices::{same_bits, xorshift_matrix};
+
+    #[test]
+    fn riccati_sum_has_the_bits_of_nalgebras_expression() {
+        for (n, seed) in [(0, 1), (1, 2), (2, 3), (5, 4), (12, 5), (31, 6)] {
+            let pa = xorshift_matrix(n, n, seed) * 1e3;
+            let quad = xorshift_matrix(n, n, seed + 20);
+            let quad = &quad * quad.transpose();
+            let q = xorshift_matrix(n, n, seed + 40) * 1e-3;
+            let want = &pa + pa.transpose() - &quad + &q;
+            assert!(
+                same_bits(&riccati_sum(pa.clone(), &quad, &q, false), &want),
+                "n = {n}"
+            );
+            let mut want = want;
+            symmetrize(&mut want);
+            assert!(
+                same_bits(&riccati_sum(pa, &quad, &q, true), &want),
+                "n = {n}, symmetrized"
+            );
+        }
     }
 }

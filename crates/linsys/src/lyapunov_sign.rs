@@ -87,8 +87,9 @@ pub(crate) fn stable_lyapunov_by_sign(
     let n = f.nrows();
     // The iterates Fₖ and Cₖ, and the loop's buffers: Fₖ⁻¹ (then Fₖ₊₁),
     // Cₖ Fₖ⁻¹ and Fₖ⁻ᵀ Cₖ Fₖ⁻¹ (then Cₖ₊₁). Below the blocked order
-    // nothing is allocated in the loop (twelve 12×12 matrices a solve had
-    // been allocated there, beyond the size glibc's thread cache keeps).
+    // nothing is allocated in the loop (at 12 states it had allocated three
+    // 12×12 matrices an iteration, fifteen a CARE solve, each beyond the
+    // size glibc's thread cache keeps).
     let (mut fk, mut ck) = (f.clone(), c.clone());
     let mut fi = DMatrix::zeros(n, n);
     let mut cfi = DMatrix::zeros(n, n);

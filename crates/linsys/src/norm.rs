@@ -8,7 +8,7 @@
 //! reading each entry through the generic storage. The same sums on the
 //! contiguous columns take fewer instructions and give the same bits
 //! (tested against nalgebra below); the CARE's residuals and its Lyapunov
-//! iteration take about twenty norms a solve.
+//! iteration take about thirty norms a solve.
 
 use nalgebra::DMatrix;
 

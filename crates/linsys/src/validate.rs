@@ -91,9 +91,8 @@ pub(crate) fn symmetrize(m: &mut DMatrix<f64>) {
 /// the lower triangle, in its place (each `lᵢⱼ` overwrites `mᵢⱼ` once that
 /// has been read; the upper triangle is zeroed). Returns `None` when a
 /// pivot is not positive or is below `min_pivot`.
-pub(crate) fn cholesky_lower(mut m: DMatrix<f64>, min_pivot: f64) -> Option<DMatrix<f64>> {
-    let n = m.nrows();
-    let l = &mut m;
+pub(crate) fn cholesky_lower(mut l: DMatrix<f64>, min_pivot: f64) -> Option<DMatrix<f64>> {
+    let n = l.nrows();
     for j in 0..n {
         let mut d = l[(j, j)];
         for k in 0..j {
@@ -113,7 +112,7 @@ pub(crate) fn cholesky_lower(mut m: DMatrix<f64>, min_pivot: f64) -> Option<DMat
         }
         l.view_mut((0, j), (j, 1)).fill(0.0);
     }
-    Some(m)
+    Some(l)
 }
 
 /// Cholesky factor of a symmetric positive definite matrix, or
