@@ -31,6 +31,18 @@ times, the ratio quadlab wall / C wall (target <= 0.4), and the largest
 difference of the final z (C) from quadlab's (0.45 m minus its z steady-state
 error); exit status 0 when they agree to 1e-9, 3 otherwise.
 
+`bench/compare.py --paper` (issue 15, target 3) and `--sweep10k` (target 2's
+second row; python3 and cargo only) time a whole command against its target
+in seconds: `quadlab paper --out DIR` (<= 1.2 s), or `quadlab sweep` of the
+10,000-flight PID config of docs/PERFORMANCE.md ("sweep10k.toml: the
+issue-5 speed case") on --threads (default 2) (<= 5 s), --repeats
+interleaved rounds, each run into a fresh folder; --baseline BIN runs a
+second quadlab binary in the same rounds. It prints wall and CPU times best
+and median, the ratio to the target and to the baseline, and whether every
+run wrote the same bytes (each folder compared file by file with the first
+run's, the baseline's runs too); exit status 0 when they all did, 3
+otherwise.
+
 Without --vs-c it compares with SciPy; set up its environment once:
 
     python3 -m venv ~/venvs/quadlab
@@ -61,7 +73,8 @@ What it does:
    - `quadlab run FLIGHT.toml` on a temporary scenario file of the same flight.
    The flight is paper case 2's initial state [1 1 0.2 1 1 0 1 1 1 1 1 1]
    scaled by 0.1 (the full case 2 reaches the pitch singularity within
-   0.3 s on the nonlinear plant with the paper's LQR), z reference 0.45 m,
+   0.3 s on the nonlinear plant with the paper's LQR), z reference 0.45 m
+   (x, y and psi hold where they start, as quadlab's unset channels do),
    dt = 1e-5 s (the paper's LQR needs a control period below about 7e-5 s),
    2 s by default, logged every 100 steps (1 kHz).
 
@@ -145,6 +158,17 @@ PAPER_A_ORDER = [X, Y, Z, VX, VY, VZ, PHI, THETA, PSI, P, Q, R]
 CASE2_X0 = [1.0, 1.0, 0.2, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
 Z_REF = 0.45
 MAX_PITCH = math.radians(89.0)  # quadlab's default bound
+
+
+def flight_reference(x0):
+    """The reference of the compared flights: z steps to Z_REF, and x, y and
+    psi hold where the flight starts, as a scenario's unset channels do
+    (crates/quadlab/src/scenario/file.rs: a channel without a
+    [reference.*] table holds its initial value); the other states'
+    references are 0."""
+    ref = [0.0] * 12
+    ref[X], ref[Y], ref[Z], ref[PSI] = x0[X], x0[Y], Z_REF, x0[PSI]
+    return ref
 
 
 def hover_linearization():
@@ -342,7 +366,7 @@ def quadlab_care_time(root):
     print("timing quadlab's CARE (cargo bench -p quadlab --bench sim -- 'lqr design') ...", file=sys.stderr)
     out = run(
         [
-            "cargo", "bench", "--quiet", "--bench", "sim", "--", "lqr design",
+            "cargo", "bench", "--quiet", "-p", "quadlab", "--bench", "sim", "--", "lqr design",
             "--warm-up-time", "1", "--measurement-time", "3",
         ],
         root,
@@ -535,23 +559,34 @@ def main():
     ap.add_argument("--vs-c-sweep", action="store_true",
                     help="time `quadlab sweep` (DLQR, +-10 %% mass) against bench/c/flight.c "
                          "flying the same flights on one core")
+    ap.add_argument("--paper", action="store_true",
+                    help="time `quadlab paper` against its 1.2 s target (issue 15, target 3)")
+    ap.add_argument("--sweep10k", action="store_true",
+                    help="time the 10,000-flight PID sweep against its 5 s target "
+                         "(issue 15, target 2)")
     ap.add_argument("--samples", type=int, default=2000, help="--vs-c-sweep: flights [2000]")
-    ap.add_argument("--threads", type=int, default=2, help="--vs-c-sweep: sweep threads [2]")
+    ap.add_argument("--threads", type=int, default=2,
+                    help="--vs-c-sweep, --sweep10k: sweep threads [2]")
     ap.add_argument("--cc", default=os.environ.get("CC", "cc"),
                     help="C compiler for --vs-c [$CC or cc]")
     ap.add_argument("--dense", action="store_true",
                     help="only the dense random-system comparison (issue 15, target 4)")
     ap.add_argument("--dense-sizes", default="96x4,300x30",
                     help="states x inputs of the --dense systems [96x4,300x30]")
-    ap.add_argument("--baseline", help="--dense: also time this quadlab binary on the same files")
+    ap.add_argument("--baseline", help="--dense, --paper, --sweep10k: also time this quadlab "
+                                       "binary in the same rounds")
     args = ap.parse_args()
     if args.vs_c and "--duration" not in sys.argv[1:]:
         args.duration = 10.0
     if args.dt <= 0 or args.duration <= 0 or args.repeats < 1:
         die("--dt and --duration must be > 0 and --repeats >= 1")
+    if args.samples < 1 or args.threads < 1:
+        die("--samples and --threads must be >= 1")
+    if args.baseline and not os.access(args.baseline, os.X_OK):
+        die(f"--baseline {args.baseline}: not an executable file")
+    if args.paper or args.sweep10k:
+        return whole_runs(args)
     if args.vs_c_sweep:
-        if args.samples < 1 or args.threads < 1:
-            die("--samples and --threads must be >= 1")
         return vs_c_sweep(args)
     if args.vs_c:
         return vs_c(args)
@@ -567,8 +602,6 @@ def main():
     load0 = os.getloadavg()
     exe = quadlab_binary(root, args.quadlab)
     if args.dense:
-        if args.baseline and not os.access(args.baseline, os.X_OK):
-            die(f"--baseline {args.baseline}: not an executable file")
         return dense_main(args, exe, root)
 
     # ---------------- CARE
@@ -595,8 +628,7 @@ def main():
 
     # ---------------- flights
     x0 = np.array(CASE2_X0) * args.scale
-    ref = np.zeros(12)
-    ref[Z] = Z_REF
+    ref = np.array(flight_reference(x0))
     sys.stdout.flush()
     print(f"flying NumPy RK4 ({steps} steps) ...", file=sys.stderr)
     t0 = time.perf_counter()
@@ -653,7 +685,7 @@ def main():
       f"(max |K| = {np.max(np.abs(k_sp)):.0f})")
     w(f"  max |P_quadlab - P_scipy| / max |P| = {np.max(np.abs(p_ql - p_sp)) / np.max(np.abs(p_sp)):.1e}")
     w("")
-    w(f"Flight: {args.scale:g} x paper case 2 initial state, z_ref {Z_REF} m, LQR (tracking law), "
+    w(f"Flight: {args.scale:g} x paper case 2 initial state, z_ref {Z_REF} m (x, y, psi held), LQR (tracking law), "
       f"nonlinear plant,")
     w(f"        {args.duration:g} s at dt = {args.dt:g} s (control every step), "
       f"{len(t_np)} samples compared (every {log_every} steps)")
@@ -744,10 +776,7 @@ def vs_c(args):
     load0 = os.getloadavg()
     exe = quadlab_binary(root, args.quadlab)
     x0 = [v * args.scale for v in CASE2_X0]
-    # The reference of x, y and psi is where the flight starts (a scenario's
-    # unset channels hold the initial state); z steps to Z_REF.
-    xref = [0.0] * 12
-    xref[X], xref[Y], xref[Z], xref[PSI] = x0[X], x0[Y], Z_REF, x0[PSI]
+    xref = flight_reference(x0)
     gain = json.loads(run([exe, "lqr", "--preset", "paper", "--json"], root, "quadlab lqr"))["K"]
     with tempfile.TemporaryDirectory(prefix="quadlab-vs-c-") as tmp:
         builds = {}
@@ -914,6 +943,105 @@ def vs_c_sweep(args):
       f"and writes flights.csv, summary and figures)")
     w(f"  max |z_final C - z_final quadlab| over the flights = {d:.1e}")
     return 0 if d <= 1e-9 else 3
+
+
+
+# ---------------------------------------------------------------- whole commands against their targets
+SWEEP10K = """\
+# Written by bench/compare.py --sweep10k: issue 15's target 2, second row
+# (docs/PERFORMANCE.md, "sweep10k.toml: the issue-5 speed case").
+samples = 10000
+seed = 5
+controllers = ["pid"]
+keep_trajectories = 3
+[base]
+scenario = "paper-case1"
+plant = "nonlinear"
+dt = 0.001
+control_period = 0.001
+duration = 10.0
+log_every = 1
+[uncertainty]
+mass = { dist = "uniform", percent = 10 }
+"""
+
+
+def first_difference(a, b):
+    """The first path (relative, in sorted order) whose bytes differ between
+    the folders `a` and `b`, or is in one only; None when they are equal."""
+    def files(top):
+        out = {}
+        for d, _, names in os.walk(top):
+            for n in names:
+                full = os.path.join(d, n)
+                out[os.path.relpath(full, top)] = full
+        return out
+    fa, fb = files(a), files(b)
+    for rel in sorted(set(fa) | set(fb)):
+        if rel not in fa or rel not in fb:
+            return rel
+        with open(fa[rel], "rb") as x, open(fb[rel], "rb") as y:
+            if x.read() != y.read():
+                return rel
+    return None
+
+
+def whole_runs(args):
+    """`quadlab paper` or the sweep10k sweep, timed against its target."""
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    load0 = os.getloadavg()
+    exe = quadlab_binary(root, args.quadlab)
+    bins = [("quadlab", exe)] + ([("baseline", args.baseline)] if args.baseline else [])
+    if args.paper:
+        mode, target, what = "--paper", 1.2, "quadlab paper"
+    else:
+        mode, target, what = "--sweep10k", 5.0, f"quadlab sweep (sweep10k, --threads {args.threads})"
+    with tempfile.TemporaryDirectory(prefix="quadlab-whole-") as tmp:
+        cfg = os.path.join(tmp, "sweep10k.toml")
+        with open(cfg, "w") as f:
+            f.write(SWEEP10K)
+
+        def cmd(binary, out):
+            if args.paper:
+                return [binary, "paper", "--out", out]
+            return [binary, "sweep", cfg, "--threads", str(args.threads), "--out", out]
+
+        times = {name: ([], []) for name, _ in bins}
+        # Every run's folder is compared with the first run's, then removed.
+        ref = os.path.join(tmp, "first")
+        differs = []
+        print(f"running {args.repeats} interleaved rounds ...", file=sys.stderr)
+        for k in range(args.repeats):
+            for name, binary in bins:
+                out = ref if k == 0 and name == "quadlab" else os.path.join(tmp, "run")
+                wall, cpu = wall_and_cpu(cmd(binary, out), root, f"{what} ({name})")
+                times[name][0].append(wall)
+                times[name][1].append(cpu)
+                if out != ref:
+                    rel = first_difference(ref, out)
+                    if rel is not None:
+                        differs.append(f"{name} round {k + 1}: {rel}")
+                    shutil.rmtree(out)
+        load1 = os.getloadavg()
+    w = print
+    w(machine_line(mode, load0, load1))
+    w(f"quadlab {exe}" + (f"; baseline {args.baseline}" if args.baseline else ""))
+    w(f"{what}: {args.repeats} interleaved rounds, each run into a fresh folder")
+    w(f"  {'':<10} {'wall best':>9} {'median':>9} {'cpu best':>9} {'median':>9}   "
+      f"wall best / target {target:g} s")
+    for name, (walls, cpus) in times.items():
+        w(f"  {name:<10} {fmt_t(min(walls)):>9} {fmt_t(median(walls)):>9} "
+          f"{fmt_t(min(cpus)):>9} {fmt_t(median(cpus)):>9}   {min(walls) / target:.2f}")
+    if args.baseline:
+        ql, bl = times["quadlab"], times["baseline"]
+        w(f"  quadlab / baseline: wall best {min(ql[0]) / min(bl[0]):.2f}, median "
+          f"{median(ql[0]) / median(bl[0]):.2f}; CPU best {min(ql[1]) / min(bl[1]):.2f}")
+    if differs:
+        w("  outputs differ from the first run's: " + "; ".join(differs))
+        return 3
+    w(f"  every run wrote the same bytes ({len(bins) * args.repeats} runs"
+      + (", the baseline's included)" if args.baseline else ")"))
+    return 0
 
 
 if __name__ == "__main__":
