@@ -114,6 +114,9 @@ import tempfile
 import time
 import timeit
 
+# The repository: this script lives in its bench/ folder.
+REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
 VENV_HINT = (
     "set up the environment once with\n"
     "    python3 -m venv ~/venvs/quadlab\n"
@@ -339,7 +342,8 @@ def quadlab_binary(root, given):
     if given:
         if not os.access(given, os.X_OK):
             die(f"--quadlab {given}: not an executable file")
-        return given
+        # Checked from here, run from the repository: absolute either way.
+        return os.path.abspath(given)
     if shutil.which("cargo") is None:
         die(
             "cargo is not on PATH; install Rust (https://rustup.rs) or pass "
@@ -553,15 +557,17 @@ def main():
     ap.add_argument("--quadlab", help="a built quadlab binary (default: cargo build --release)")
     ap.add_argument("--no-bench", action="store_true",
                     help="skip `cargo bench` (quadlab's CARE time is then not measured)")
-    ap.add_argument("--vs-c", action="store_true",
+    # One comparison a run; without any of these, the paper CARE and flight against SciPy.
+    mode = ap.add_mutually_exclusive_group()
+    mode.add_argument("--vs-c", action="store_true",
                     help="time `quadlab run` against bench/c/flight.c (needs only python3, cc, "
                          "cargo; --duration defaults to 10 s)")
-    ap.add_argument("--vs-c-sweep", action="store_true",
+    mode.add_argument("--vs-c-sweep", action="store_true",
                     help="time `quadlab sweep` (DLQR, +-10 %% mass) against bench/c/flight.c "
                          "flying the same flights on one core")
-    ap.add_argument("--paper", action="store_true",
+    mode.add_argument("--paper", action="store_true",
                     help="time `quadlab paper` against its 1.2 s target (issue 15, target 3)")
-    ap.add_argument("--sweep10k", action="store_true",
+    mode.add_argument("--sweep10k", action="store_true",
                     help="time the 10,000-flight PID sweep against its 5 s target "
                          "(issue 15, target 2)")
     ap.add_argument("--samples", type=int, default=2000, help="--vs-c-sweep: flights [2000]")
@@ -569,7 +575,7 @@ def main():
                     help="--vs-c-sweep, --sweep10k: sweep threads [2]")
     ap.add_argument("--cc", default=os.environ.get("CC", "cc"),
                     help="C compiler for --vs-c [$CC or cc]")
-    ap.add_argument("--dense", action="store_true",
+    mode.add_argument("--dense", action="store_true",
                     help="only the dense random-system comparison (issue 15, target 4)")
     ap.add_argument("--dense-sizes", default="96x4,300x30",
                     help="states x inputs of the --dense systems [96x4,300x30]")
@@ -582,8 +588,14 @@ def main():
         die("--dt and --duration must be > 0 and --repeats >= 1")
     if args.samples < 1 or args.threads < 1:
         die("--samples and --threads must be >= 1")
-    if args.baseline and not os.access(args.baseline, os.X_OK):
-        die(f"--baseline {args.baseline}: not an executable file")
+    if args.baseline:
+        if not os.access(args.baseline, os.X_OK):
+            die(f"--baseline {args.baseline}: not an executable file")
+        # Checked from here, run from the repository: absolute either way.
+        args.baseline = os.path.abspath(args.baseline)
+    if (args.paper or args.sweep10k) and args.repeats < 2 and not args.baseline:
+        die("--paper and --sweep10k compare every run's bytes with the first run's: "
+            "give --repeats >= 2 or a --baseline")
     if args.paper or args.sweep10k:
         return whole_runs(args)
     if args.vs_c_sweep:
@@ -596,7 +608,7 @@ def main():
         )
     steps = round(args.duration / args.dt)
     log_every = max(1, round(1e-3 / args.dt))
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    root = REPO_ROOT
     if not os.path.exists(os.path.join(root, "Cargo.toml")):
         die(f"{root} is not the quadlab repository (no Cargo.toml); keep this script in bench/")
     load0 = os.getloadavg()
@@ -727,6 +739,14 @@ def wall_and_cpu(cmd, cwd, what):
     return t1 - t0, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
+def timed(times, name, cmd, cwd, what=None):
+    """Runs `cmd` once and appends its wall and CPU times to the two lists
+    of `times[name]`."""
+    wall, cpu = wall_and_cpu(cmd, cwd, what or name)
+    times[name][0].append(wall)
+    times[name][1].append(cpu)
+
+
 def median(xs):
     ys = sorted(xs)
     n = len(ys)
@@ -767,7 +787,7 @@ def max_abs_diff(a, b):
 def vs_c(args):
     steps = round(args.duration / args.dt)
     log_every = max(1, round(1e-3 / args.dt))
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    root = REPO_ROOT
     src = os.path.join(root, "bench", "c", "flight.c")
     if not os.path.exists(src):
         die(f"{src} is missing; keep this script in bench/")
@@ -809,18 +829,13 @@ def vs_c(args):
         }
         times = {name: ([], []) for name in ["quadlab run", *builds, *loop_cmds]}
 
-        def fly(name, cmd):
-            wall, cpu = wall_and_cpu(cmd, root, name)
-            times[name][0].append(wall)
-            times[name][1].append(cpu)
-
         print(f"flying {args.repeats} interleaved rounds ...", file=sys.stderr)
         for _ in range(args.repeats):
-            fly("quadlab run", ql_cmd)
+            timed(times, "quadlab run", ql_cmd, root)
             for name, (path, _, log) in builds.items():
-                fly(name, [path, inp, log])
+                timed(times, name, [path, inp, log], root)
             for name, cmd in loop_cmds.items():
-                fly(name, cmd)
+                timed(times, name, cmd, root)
         load1 = os.getloadavg()
         ql = read_csv_states(os.path.join(tmp, "out", "trajectory.csv"))
         diffs = {name: max_abs_diff(ql, read_c_states(log))
@@ -855,12 +870,14 @@ def vs_c(args):
     return 0 if ok else 3
 
 
+# The sweeps of --vs-c-sweep and --sweep10k: paper case 1 on the nonlinear
+# plant, 10 s at 1 ms, +-10 % mass.
 SWEEP = """\
-# Written by bench/compare.py --vs-c-sweep: issue 15's second row.
+# Written by bench/compare.py {mode}: {what}.
 samples = {samples}
-seed = 15
-controllers = ["dlqr"]
-keep_trajectories = 0
+seed = {seed}
+controllers = ["{controller}"]
+keep_trajectories = {keep}
 [base]
 scenario = "paper-case1"
 plant = "nonlinear"
@@ -875,8 +892,10 @@ mass = {{ dist = "uniform", percent = 10 }}
 
 def vs_c_sweep(args):
     """A sweep against the C program flying its flights on one core."""
-    dt, steps, z_ref = 1e-3, 10000, 0.45
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    dt, steps = 1e-3, 10000
+    # paper-case1 starts at rest at the origin.
+    x0 = [0.0] * 12
+    root = REPO_ROOT
     src = os.path.join(root, "bench", "c", "flight.c")
     if shutil.which(args.cc) is None:
         die(f"--cc {args.cc}: not on PATH (install gcc, or pass --cc)")
@@ -890,7 +909,8 @@ def vs_c_sweep(args):
         run(cc_cmd, root, " ".join(cc_cmd))
         cfg = os.path.join(tmp, "sweep.toml")
         with open(cfg, "w") as f:
-            f.write(SWEEP.format(samples=args.samples))
+            f.write(SWEEP.format(mode="--vs-c-sweep", what="issue 15's target 2, first row",
+                                 samples=args.samples, seed=15, controller="dlqr", keep=0))
         out = os.path.join(tmp, "out")
 
         def sweep_cmd():
@@ -902,12 +922,12 @@ def vs_c_sweep(args):
         with open(os.path.join(out, "flights.csv"), newline="") as f:
             rows = list(csv.DictReader(f))
         masses = [float(r["mass"]) for r in rows]
-        z_ql = [z_ref - float(r["z_steady_state_error"]) for r in rows]
+        z_ql = [Z_REF - float(r["z_steady_state_error"]) for r in rows]
         inp, log = os.path.join(tmp, "sweep.in"), os.path.join(tmp, "sweep.out")
         with open(inp, "w") as f:
             f.write(f"{dt!r} {steps} 1\n")
-            f.write(" ".join(["0.0"] * 12) + "\n")
-            f.write(" ".join(repr(z_ref if i == Z else 0.0) for i in range(12)) + "\n")
+            f.write(" ".join(repr(v) for v in x0) + "\n")
+            f.write(" ".join(repr(v) for v in flight_reference(x0)) + "\n")
             for row in gain:
                 f.write(" ".join(repr(float(v)) for v in row) + "\n")
             f.write(f"{len(masses)}\n" + "\n".join(repr(m) for m in masses) + "\n")
@@ -915,9 +935,7 @@ def vs_c_sweep(args):
         print(f"flying {args.repeats} interleaved rounds ...", file=sys.stderr)
         for _ in range(args.repeats):
             for name, cmd in (("quadlab sweep", sweep_cmd()), ("C, one core", [flight, inp, log])):
-                wall, cpu = wall_and_cpu(cmd, root, name)
-                times[name][0].append(wall)
-                times[name][1].append(cpu)
+                timed(times, name, cmd, root)
         load1 = os.getloadavg()
         with open(log) as f:
             z_c = [float(line.split()[1 + Z]) for line in f]
@@ -947,25 +965,6 @@ def vs_c_sweep(args):
 
 
 # ---------------------------------------------------------------- whole commands against their targets
-SWEEP10K = """\
-# Written by bench/compare.py --sweep10k: issue 15's target 2, second row
-# (docs/PERFORMANCE.md, "sweep10k.toml: the issue-5 speed case").
-samples = 10000
-seed = 5
-controllers = ["pid"]
-keep_trajectories = 3
-[base]
-scenario = "paper-case1"
-plant = "nonlinear"
-dt = 0.001
-control_period = 0.001
-duration = 10.0
-log_every = 1
-[uncertainty]
-mass = { dist = "uniform", percent = 10 }
-"""
-
-
 def first_difference(a, b):
     """The first path (relative, in sorted order) whose bytes differ between
     the folders `a` and `b`, or is in one only; None when they are equal."""
@@ -988,7 +987,7 @@ def first_difference(a, b):
 
 def whole_runs(args):
     """`quadlab paper` or the sweep10k sweep, timed against its target."""
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    root = REPO_ROOT
     load0 = os.getloadavg()
     exe = quadlab_binary(root, args.quadlab)
     bins = [("quadlab", exe)] + ([("baseline", args.baseline)] if args.baseline else [])
@@ -999,7 +998,10 @@ def whole_runs(args):
     with tempfile.TemporaryDirectory(prefix="quadlab-whole-") as tmp:
         cfg = os.path.join(tmp, "sweep10k.toml")
         with open(cfg, "w") as f:
-            f.write(SWEEP10K)
+            f.write(SWEEP.format(
+                mode="--sweep10k", what="issue 15's target 2, second row, the issue-5 speed case "
+                "(docs/PERFORMANCE.md, sweep10k.toml)",
+                samples=10000, seed=5, controller="pid", keep=3))
 
         def cmd(binary, out):
             if args.paper:
@@ -1014,9 +1016,7 @@ def whole_runs(args):
         for k in range(args.repeats):
             for name, binary in bins:
                 out = ref if k == 0 and name == "quadlab" else os.path.join(tmp, "run")
-                wall, cpu = wall_and_cpu(cmd(binary, out), root, f"{what} ({name})")
-                times[name][0].append(wall)
-                times[name][1].append(cpu)
+                timed(times, name, cmd(binary, out), root, f"{what} ({name})")
                 if out != ref:
                     rel = first_difference(ref, out)
                     if rel is not None:
