@@ -963,7 +963,6 @@ def vs_c_sweep(args):
     return 0 if d <= 1e-9 else 3
 
 
-
 # ---------------------------------------------------------------- whole commands against their targets
 def first_difference(a, b):
     """The first path (relative, in sorted order) whose bytes differ between
@@ -997,11 +996,12 @@ def whole_runs(args):
         mode, target, what = "--sweep10k", 5.0, f"quadlab sweep (sweep10k, --threads {args.threads})"
     with tempfile.TemporaryDirectory(prefix="quadlab-whole-") as tmp:
         cfg = os.path.join(tmp, "sweep10k.toml")
-        with open(cfg, "w") as f:
-            f.write(SWEEP.format(
-                mode="--sweep10k", what="issue 15's target 2, second row, the issue-5 speed case "
-                "(docs/PERFORMANCE.md, sweep10k.toml)",
-                samples=10000, seed=5, controller="pid", keep=3))
+        if args.sweep10k:
+            with open(cfg, "w") as f:
+                f.write(SWEEP.format(
+                    mode=mode, what="issue 15's target 2, second row, the issue-5 speed case "
+                    "(docs/PERFORMANCE.md, sweep10k.toml)",
+                    samples=10000, seed=5, controller="pid", keep=3))
 
         def cmd(binary, out):
             if args.paper:

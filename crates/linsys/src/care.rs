@@ -175,9 +175,7 @@ fn independent_residual(
         return f64::NAN;
     };
     let quad = bt_p.transpose() * gain;
-    let den = frobenius(&inp.q) + 2.0 * frobenius(&pa) + frobenius(&quad);
-    let res = riccati_sum(pa, &quad, &inp.q, false);
-    rel(frobenius(&res), den)
+    relative_residual(pa, &quad, &inp.q, false).0
 }
 
 /// [`solve_care`] without the structural decomposition (tests compare with it).
@@ -300,13 +298,23 @@ fn care_residual(
     let quad = zt.transpose() * &zt;
     let mut k = zt;
     solve_lower_tr_in_place(&inp.r_chol, &mut k);
-    let den = frobenius(&inp.q) + 2.0 * frobenius(&pa) + frobenius(&quad);
-    let res = riccati_sum(pa, &quad, &inp.q, true);
-    Residual {
-        rel: rel(frobenius(&res), den),
-        res,
-        k,
-    }
+    let (rel, res) = relative_residual(pa, &quad, &inp.q, true);
+    Residual { rel, res, k }
+}
+
+/// The relative residual `‖Res‖_F / (‖Q‖_F + 2‖PA‖_F + ‖quad‖_F)` (see
+/// [`solve_care`]) and the residual `Res` itself ([`riccati_sum`]), from
+/// `PA`, the quadratic term and `Q`; the solver's residual and the
+/// independent one differ only in how they form `quad`.
+fn relative_residual(
+    pa: DMatrix<f64>,
+    quad: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    symmetrize: bool,
+) -> (f64, DMatrix<f64>) {
+    let den = frobenius(q) + 2.0 * frobenius(&pa) + frobenius(quad);
+    let res = riccati_sum(pa, quad, q, symmetrize);
+    (rel(frobenius(&res), den), res)
 }
 
 /// The Riccati residual `PA + (PA)ᵀ − quad + Q` from `PA`, the quadratic
